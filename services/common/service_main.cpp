@@ -1,7 +1,13 @@
 #include "service_main.hpp"
 
+#include <sched.h>
+#include <sys/mman.h>
+
+#include <algorithm>
+#include <cerrno>
 #include <csignal>
 #include <cstdlib>
+#include <cstring>
 #include <ctime>
 #include <iostream>
 #include <stdexcept>
@@ -61,6 +67,14 @@ ServiceArgs parseServiceArgs(int argc, char** argv, const std::set<std::string>&
       if (v.empty() || *end != '\0' || a.cycles < 0) {
         throw std::runtime_error("--cycles: '" + v + "' is not a non-negative integer");
       }
+    } else if (arg == "--rt-priority") {
+      const std::string v = value(arg);
+      char* end = nullptr;
+      const long p = std::strtol(v.c_str(), &end, 10);
+      if (v.empty() || *end != '\0' || p < 0 || p > 99) {
+        throw std::runtime_error("--rt-priority: '" + v + "' is not a priority 0..99");
+      }
+      a.rt_priority = static_cast<int>(p);
     } else if (arg.rfind("--", 0) == 0 && extra_values.contains(arg.substr(2))) {
       a.extra[arg.substr(2)] = value(arg);
     } else {
@@ -83,12 +97,43 @@ dds::ParticipantOptions participantOptions(const ServiceArgs& args, const std::s
   return o;
 }
 
+RealtimeResult applyRealtime(int priority) {
+  RealtimeResult r;
+  if (priority <= 0) return r;
+  r.requested = true;
+  // Lock first: page faults in the cycle are the commonest latency source after scheduling.
+  r.memory_locked = mlockall(MCL_CURRENT | MCL_FUTURE) == 0;
+  const int lock_errno = r.memory_locked ? 0 : errno;
+  sched_param sp{};
+  sp.sched_priority = std::min(priority, sched_get_priority_max(SCHED_FIFO));
+  r.granted = sched_setscheduler(0, SCHED_FIFO, &sp) == 0;
+  const int sched_errno = r.granted ? 0 : errno;
+  if (r.granted) {
+    r.message = "real-time: SCHED_FIFO priority " + std::to_string(sp.sched_priority);
+  } else {
+    r.message = "real-time: SCHED_FIFO priority " + std::to_string(sp.sched_priority) +
+                " refused (" + std::strerror(sched_errno) + "); running with normal scheduling";
+  }
+  r.message += r.memory_locked
+                   ? ", memory locked"
+                   : std::string(", memory not locked (") + std::strerror(lock_errno) + ")";
+  return r;
+}
+
 int runService(const char* name, int argc, char** argv, const std::set<std::string>& extra_values,
                const std::function<int(const ServiceArgs&)>& body) {
   spdlog::set_pattern("%H:%M:%S.%e %l %v");
   try {
     const ServiceArgs args = parseServiceArgs(argc, argv, extra_values);
     installSignalHandlers();
+    const RealtimeResult rt = applyRealtime(args.rt_priority);
+    if (rt.requested) {
+      if (rt.granted && rt.memory_locked) {
+        spdlog::info("{}: {}", name, rt.message);
+      } else {
+        spdlog::warn("{}: {}", name, rt.message);
+      }
+    }
     return body(args);
   } catch (const model::ConfigError& e) {
     std::cerr << name << ": config error: " << e.what() << std::endl;

@@ -19,11 +19,26 @@ struct ServiceArgs {
   int domain = -1;           ///< --domain N (-1: $PKM_DDS_DOMAIN, else 0)
   bool lockstep = false;     ///< --lockstep
   long long cycles = 0;      ///< --cycles N (sim gateway; 0: until signalled)
+  int rt_priority = 0;       ///< --rt-priority N: SCHED_FIFO priority 1..99 (0: normal)
   std::map<std::string, std::string> extra;  ///< node-specific --key value options
 };
 
 /// Parses the common arguments plus the node's own value options; throws std::runtime_error.
 ServiceArgs parseServiceArgs(int argc, char** argv, const std::set<std::string>& extra_values);
+
+/// Outcome of asking for real-time scheduling.
+struct RealtimeResult {
+  bool requested = false;
+  bool granted = false;        ///< SCHED_FIFO in force
+  bool memory_locked = false;  ///< mlockall(MCL_CURRENT | MCL_FUTURE) succeeded
+  std::string message;         ///< one line for the start-up log
+};
+
+/// Locks memory and switches the calling thread to SCHED_FIFO at `priority` (1..99). Call it
+/// before the participant exists: the threads Fast DDS creates later inherit the policy.
+/// Refusal (EPERM without CAP_SYS_NICE, for example) is not an error: the node runs with
+/// normal scheduling and says so. priority 0 does nothing.
+RealtimeResult applyRealtime(int priority);
 
 /// Set by SIGINT / SIGTERM.
 const std::atomic<bool>& stopFlag();

@@ -1,0 +1,3 @@
+add_executable(test_service_common test_service_common.cpp)
+target_link_libraries(test_service_common PRIVATE pkm::service GTest::gtest_main pkm_warnings)
+pkm_unit_test(test_service_common)

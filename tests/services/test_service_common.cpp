@@ -1,0 +1,205 @@
+// The pieces every service shares (services/common): argument parsing, real-time scheduling,
+// the gateway's command guard and watchdog, and the latency histogram.
+
+#include <sched.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <random>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "gateway_safety.hpp"
+#include "service_main.hpp"
+
+namespace {
+
+using namespace pkm;
+using namespace pkm::svc;
+
+ServiceArgs parse(std::vector<std::string> words, const std::set<std::string>& extra = {}) {
+  words.insert(words.begin(), "pkm-test");
+  std::vector<char*> argv;
+  for (auto& w : words) argv.push_back(w.data());
+  return parseServiceArgs(static_cast<int>(argv.size()), argv.data(), extra);
+}
+
+std::string parseError(std::vector<std::string> words) {
+  try {
+    parse(std::move(words));
+  } catch (const std::runtime_error& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(ServiceArgs, ParsesTheCommonOptions) {
+  const ServiceArgs a = parse({"--config", "rig.yaml", "--domain", "7", "--lockstep", "--cycles",
+                               "12", "--rt-priority", "80", "--mode", "kinematic"},
+                              {"mode"});
+  EXPECT_EQ(a.config, "rig.yaml");
+  EXPECT_EQ(a.domain, 7);
+  EXPECT_TRUE(a.lockstep);
+  EXPECT_EQ(a.cycles, 12);
+  EXPECT_EQ(a.rt_priority, 80);
+  EXPECT_EQ(a.extra.at("mode"), "kinematic");
+  EXPECT_EQ(parse({"--config", "x"}).rt_priority, 0);
+}
+
+TEST(ServiceArgs, RejectsBadValuesWithTheOptionName) {
+  EXPECT_NE(parseError({}).find("--config"), std::string::npos);
+  EXPECT_NE(parseError({"--config", "x", "--rt-priority", "100"}).find("--rt-priority"),
+            std::string::npos);
+  EXPECT_NE(parseError({"--config", "x", "--rt-priority", "-1"}).find("--rt-priority"),
+            std::string::npos);
+  EXPECT_NE(parseError({"--config", "x", "--rt-priority", "9x"}).find("--rt-priority"),
+            std::string::npos);
+  EXPECT_NE(parseError({"--config", "x", "--rt-priority"}).find("needs a value"),
+            std::string::npos);
+  EXPECT_NE(parseError({"--config", "x", "--domain", "233"}).find("--domain"), std::string::npos);
+  EXPECT_NE(parseError({"--config", "x", "--bogus"}).find("--bogus"), std::string::npos);
+}
+
+TEST(Realtime, PriorityZeroChangesNothing) {
+  const int before = sched_getscheduler(0);
+  const RealtimeResult r = applyRealtime(0);
+  EXPECT_FALSE(r.requested);
+  EXPECT_EQ(sched_getscheduler(0), before);
+}
+
+// In a child process, so that the test runner keeps its scheduling. Whether the kernel grants
+// SCHED_FIFO depends on the machine (root / CAP_SYS_NICE); what must hold either way is that
+// the result says what is really in force.
+TEST(Realtime, ReportsWhatIsInForce) {
+  int fds[2];
+  ASSERT_EQ(pipe(fds), 0);
+  const pid_t child = fork();
+  ASSERT_GE(child, 0);
+  if (child == 0) {
+    const RealtimeResult r = applyRealtime(10);
+    const int policy = sched_getscheduler(0);
+    sched_param sp{};
+    sched_getparam(0, &sp);
+    const char ok =
+        (r.requested && r.granted == (policy == SCHED_FIFO) &&
+         (!r.granted || sp.sched_priority == 10) &&
+         r.message.find(r.granted ? "SCHED_FIFO priority 10" : "refused") != std::string::npos)
+            ? 'y'
+            : 'n';
+    const ssize_t w = write(fds[1], &ok, 1);
+    _exit(w == 1 ? 0 : 1);
+  }
+  close(fds[1]);
+  char ok = '?';
+  EXPECT_EQ(read(fds[0], &ok, 1), 1);
+  close(fds[0]);
+  int status = 0;
+  waitpid(child, &status, 0);
+  EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0);
+  EXPECT_EQ(ok, 'y');
+}
+
+SafetyLimits limits() {
+  SafetyLimits l;
+  l.num_drives = 3;
+  l.joint = {0, 1, 2};
+  l.torque_limit = {2.0, 2.0, 1.0};
+  l.reject_factor = 2.0;
+  l.stale_cycles = 2;
+  l.watchdog_cycles = 5;
+  return l;
+}
+
+msg::DriveCommand command(std::uint64_t cycle, std::vector<double> tau,
+                          std::vector<std::int32_t> joints = {0, 1, 2}) {
+  msg::DriveCommand c;
+  c.stamp().cycle(cycle);
+  c.joint(joints);
+  c.torque(tau);
+  return c;
+}
+
+TEST(CommandGuard, AcceptsAndClampsAWellFormedCommand) {
+  CommandGuard g(limits());
+  kin::ActuatorVector tau;
+  bool clamped = true;
+  ASSERT_EQ(g.check(command(10, {0.5, -1.0, 0.25}), 10, tau, clamped), CommandVerdict::kAccepted);
+  EXPECT_FALSE(clamped);
+  EXPECT_DOUBLE_EQ(tau(1), -1.0);
+  ASSERT_EQ(g.check(command(11, {3.0, -3.9, 0.5}), 11, tau, clamped), CommandVerdict::kAccepted);
+  EXPECT_TRUE(clamped);
+  EXPECT_DOUBLE_EQ(tau(0), 2.0);
+  EXPECT_DOUBLE_EQ(tau(1), -2.0);
+  EXPECT_DOUBLE_EQ(tau(2), 0.5);
+  EXPECT_EQ(g.rejected(), 0u);
+}
+
+TEST(CommandGuard, RejectsEachKindOfBadCommandAndCountsIt) {
+  CommandGuard g(limits());
+  kin::ActuatorVector tau;
+  tau.setConstant(3, 7.0);
+  bool clamped = false;
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  const double inf = std::numeric_limits<double>::infinity();
+  EXPECT_EQ(g.check(command(10, {0, 0}), 10, tau, clamped), CommandVerdict::kWrongSize);
+  EXPECT_EQ(g.check(command(10, {0, 0, 0}, {0, 2, 1}), 10, tau, clamped),
+            CommandVerdict::kWrongJoints);
+  EXPECT_EQ(g.check(command(10, {0, nan, 0}), 10, tau, clamped), CommandVerdict::kNonFinite);
+  EXPECT_EQ(g.check(command(10, {0, 0, -inf}), 10, tau, clamped), CommandVerdict::kNonFinite);
+  EXPECT_EQ(g.check(command(10, {0, 0, 2.01}), 10, tau, clamped), CommandVerdict::kHostile);
+  EXPECT_EQ(g.check(command(11, {0, 0, 0}), 10, tau, clamped), CommandVerdict::kFuture);
+  EXPECT_EQ(g.check(command(8, {0, 0, 0}), 10, tau, clamped), CommandVerdict::kStale);
+  EXPECT_EQ(g.rejected(), 7u);
+  EXPECT_EQ(g.rejectedBy()[static_cast<std::size_t>(CommandVerdict::kNonFinite)], 2u);
+  for (int k = 0; k < 3; ++k) EXPECT_EQ(tau(k), 7.0) << "a rejected command wrote torque";
+  // One cycle old is still fresh; the same cycle twice is a repeat.
+  EXPECT_EQ(g.check(command(9, {0, 0, 0}), 10, tau, clamped), CommandVerdict::kAccepted);
+  EXPECT_EQ(g.check(command(9, {0, 0, 0}), 10, tau, clamped), CommandVerdict::kRepeated);
+  EXPECT_EQ(g.check(command(8, {0, 0, 0}), 9, tau, clamped), CommandVerdict::kRepeated);
+}
+
+TEST(CommandGuard, WatchdogTripsAfterTheConfiguredCyclesAndCountsTrips) {
+  CommandGuard g(limits());
+  EXPECT_TRUE(g.tripped()) << "no command yet: zero torque";
+  EXPECT_FALSE(g.tickWatchdog(true));
+  for (int k = 1; k < 5; ++k) EXPECT_FALSE(g.tickWatchdog(false)) << "miss " << k;
+  EXPECT_TRUE(g.tickWatchdog(false)) << "the fifth miss in a row trips";
+  EXPECT_TRUE(g.tickWatchdog(false));
+  EXPECT_EQ(g.trips(), 1u);
+  EXPECT_FALSE(g.tickWatchdog(true));
+  for (int k = 1; k < 5; ++k) g.tickWatchdog(false);
+  EXPECT_FALSE(g.tripped()) << "four misses are tolerated";
+  EXPECT_FALSE(g.tickWatchdog(true));
+  g.resetWatchdog();
+  EXPECT_TRUE(g.tripped());
+  EXPECT_EQ(g.trips(), 1u);
+}
+
+TEST(LatencyHistogram, PercentilesMatchASortedSample) {
+  std::mt19937 rng(7);
+  std::lognormal_distribution<double> d(5.5, 0.6);  // ~250 us median, a long tail
+  LatencyHistogram h;
+  std::vector<double> v;
+  for (int i = 0; i < 20000; ++i) {
+    const double x = std::min(d(rng), 19999.0);
+    v.push_back(x);
+    h.add(x);
+  }
+  std::sort(v.begin(), v.end());
+  for (double p : {50.0, 90.0, 99.0, 99.9}) {
+    const auto rank = static_cast<std::size_t>(std::ceil(p / 100.0 * v.size()));
+    EXPECT_DOUBLE_EQ(h.percentile(p), std::floor(v[rank - 1]) + 1.0) << "p" << p;
+  }
+  EXPECT_DOUBLE_EQ(h.max(), v.back());
+  EXPECT_EQ(h.count(), v.size());
+  LatencyHistogram empty;
+  EXPECT_EQ(empty.percentile(50), 0.0);
+}
+
+}  // namespace
