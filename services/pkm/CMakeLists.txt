@@ -20,7 +20,8 @@ target_sources(pkm PRIVATE cmd_topics.cpp cmd_status.cpp cmd_operator.cpp cmd_tr
                            dds_sanitizer_defaults.cpp)
 target_link_libraries(pkm PRIVATE pkm::dds fastrtps)
 target_compile_definitions(pkm PRIVATE
-    PKM_DEFAULT_CONFIG="${PROJECT_SOURCE_DIR}/deploy/config/hkust-rig.yaml")
+    PKM_DEFAULT_CONFIG="${PROJECT_SOURCE_DIR}/deploy/config/hkust-rig.yaml"
+    PKM_DEFAULT_CAN_CONFIG="${PROJECT_SOURCE_DIR}/deploy/config/hkust-rig-can.yaml")
 if(TARGET pkm_plot)
   target_compile_definitions(pkm PRIVATE PKM_HAVE_PLOT=1)
   target_link_libraries(pkm PRIVATE pkm::plot)

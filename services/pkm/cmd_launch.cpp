@@ -1,11 +1,16 @@
-// pkm launch sim: the whole stack on one machine, with prefixed logs, clean Ctrl-C shutdown
-// and, with --demo, a tracking / latency demo with a report.
+// pkm launch sim | can-sim: the whole stack on one machine, with prefixed logs, clean Ctrl-C
+// shutdown and, with --demo, a tracking / latency demo with a report.
 
 #include <signal.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
+#include <cerrno>
+#include <cstdlib>
+#include <cstring>
 #include <filesystem>
+#include <memory>
 #include <thread>
 
 #include "cli_common.hpp"
@@ -20,29 +25,41 @@
 namespace pkm::cli {
 
 extern const char* const kLaunchHelp =
-    "usage: pkm launch sim [--config FILE] [--lockstep] [--domain N] [--dds-profiles FILE]\n"
+    "usage: pkm launch sim|can-sim [--config FILE] [--lockstep] [--domain N]\n"
+    "                      [--dds-profiles FILE] [--rt-priority N] [--transport SPEC]\n"
     "                      [--demo [--out DIR] [--demo-duration S] [--error-bound M]]\n"
     "                      [--services LIST] [--bin-dir DIR] [--cycles N]\n"
     "                      [--ready-timeout S] [--timeout S] [--grace S]\n\n"
-    "Starts the simulated stack: pkm-sim-gateway, pkm-estimator, pkm-controller and\n"
-    "pkm-supervisor, each with --config, --dds-profiles, --domain (and --lockstep). Every line\n"
-    "a service prints is prefixed with its name ([gateway], [estimator], [controller],\n"
-    "[supervisor]); pkm's own lines with [launch]. Once every service's writers and command\n"
-    "readers are matched and the supervisor has published its state, pkm prints the line\n"
-    "'[launch] stack up: ...' (wait for it in scripts, or run pkm status --wait-ready).\n\n"
+    "sim starts the simulated stack: pkm-sim-gateway, pkm-estimator, pkm-controller and\n"
+    "pkm-supervisor, each with --config, --dds-profiles, --domain (and --lockstep).\n"
+    "can-sim starts the same stack through the CAN path: pkm-drive-emulator (three CiA 402\n"
+    "drives and the plant on a CAN bus) and pkm-drive-gateway in place of the sim gateway.\n"
+    "Every line a service prints is prefixed with its name ([gateway], [estimator],\n"
+    "[controller], [supervisor], [emulator]); pkm's own lines with [launch]. Once every\n"
+    "service's writers and command readers are matched and the supervisor has published its\n"
+    "state, pkm prints the line '[launch] stack up: ...' (wait for it in scripts, or run\n"
+    "pkm status --wait-ready).\n\n"
     "Ctrl-C / SIGTERM / SIGHUP are forwarded to every service (SIGHUP as SIGTERM); services\n"
     "that have not exited after --grace seconds (default 5; a second Ctrl-C cuts it short) are\n"
     "killed with SIGKILL, and then `fastdds shm clean` removes their shared-memory files.\n"
     "Each service runs in its own process group and gets SIGTERM if pkm itself dies, so\n"
-    "nothing is left behind. If the gateway dies, the stack is stopped (it is the clock and\n"
-    "the last line of defence; exit 1); if another service dies, pkm reports it and keeps\n"
-    "the rest running (exit 1 at the end). Exit 0 when every service exited cleanly.\n\n"
+    "nothing is left behind. If the gateway (or the emulator) dies, the stack is stopped (it is\n"
+    "the clock and the last line of defence; exit 1); if another service dies, pkm reports it\n"
+    "and keeps the rest running (exit 1 at the end). Exit 0 when every service exited cleanly.\n\n"
     "  --config FILE      mechanism YAML (default $PKM_CONFIG, else the source tree's\n"
-    "                     deploy/config/hkust-rig.yaml)\n"
+    "                     deploy/config/hkust-rig.yaml; can-sim: hkust-rig-can.yaml)\n"
     "  --lockstep         lock-step simulation (reliable *_lockstep profiles)\n"
     "  --domain N         DDS domain id (default $PKM_DDS_DOMAIN, else 0)\n"
     "  --dds-profiles F   Fast DDS XML profiles (default $PKM_DDS_PROFILES, else the source\n"
     "                     tree's deploy/dds/pkm-profiles.xml)\n"
+    "  --rt-priority N    SCHED_FIFO priority of the cyclic services (gateway, estimator,\n"
+    "                     controller, emulator; the supervisor gets N-10), with memory locked;\n"
+    "                     0 for normal scheduling. Default 80 in real-time mode, 0 with\n"
+    "                     --lockstep (a simulation running flat out at RT priority would\n"
+    "                     starve the machine). Refused (no CAP_SYS_NICE): a warning, and the\n"
+    "                     services run with normal scheduling\n"
+    "  --transport SPEC   can-sim: the CAN bus, unix:PATH (default: a socket in a fresh\n"
+    "                     directory under $TMPDIR) or socketcan:IFACE (e.g. a vcan)\n"
     "  --demo             once the stack is up: enable, run a circle (centre 0.30,0.0 m,\n"
     "                     radius 0.08 m, 1 Hz), collect ControllerStatus / DriveStatus /\n"
     "                     ee_state, print the tracking and latency report, write it to --out,\n"
@@ -53,6 +70,7 @@ extern const char* const kLaunchHelp =
     "  --demo-duration S  seconds of the circle, gateway clock (default 3)\n"
     "  --error-bound M    RMS tracking error bound of the demo in metres (default 0.01)\n"
     "  --services LIST    start only these of gateway,estimator,controller,supervisor\n"
+    "                     (can-sim: and emulator)\n"
     "  --bin-dir DIR      take the service executables from DIR (default $PKM_BIN_DIR, else\n"
     "                     <dir of pkm>/../<service>/ in the build tree, else <dir of pkm>/)\n"
     "  --cycles N         passed to the gateway: stop the stack after N cycles (exit 0)\n"
@@ -61,6 +79,30 @@ extern const char* const kLaunchHelp =
     "  --grace S          seconds between the forwarded signal and SIGKILL (default 5)\n";
 
 namespace {
+
+/// A fresh directory under $TMPDIR (else /tmp), removed with everything in it.
+class TempDir {
+ public:
+  explicit TempDir(const std::string& stem) {
+    const char* tmp = std::getenv("TMPDIR");
+    std::string templ =
+        std::string(tmp != nullptr && *tmp != '\0' ? tmp : "/tmp") + "/" + stem + "-XXXXXX";
+    if (mkdtemp(templ.data()) == nullptr) {
+      throw std::runtime_error("cannot create a directory " + templ + ": " + std::strerror(errno));
+    }
+    path_ = templ;
+  }
+  ~TempDir() {
+    std::error_code ec;
+    std::filesystem::remove_all(path_, ec);
+  }
+  TempDir(const TempDir&) = delete;
+  TempDir& operator=(const TempDir&) = delete;
+  const std::string& path() const { return path_; }
+
+ private:
+  std::string path_;
+};
 
 struct JoinOnExit {
   std::thread& thread;
@@ -77,31 +119,48 @@ int runLaunch(const std::vector<std::string>& argv_in) {
   std::vector<std::string> argv = argv_in;
   const std::set<std::string> values =
       ddsValueOptions({"config", "out", "demo-duration", "error-bound", "services", "bin-dir",
-                       "cycles", "ready-timeout", "timeout", "grace"});
+                       "cycles", "ready-timeout", "timeout", "grace", "rt-priority", "transport"});
   const auto words = takePositionals(argv, values);
   const Args args(argv, {"lockstep", "demo"}, values);
-  if (words.empty()) throw UsageError("say what to launch: pkm launch sim");
-  if (words.size() > 1 || words[0] != "sim") {
-    throw UsageError("unknown launch target '" + words.back() + "' (only 'sim' so far)");
+  if (words.empty()) throw UsageError("say what to launch: pkm launch sim|can-sim");
+  if (words.size() > 1 || (words[0] != "sim" && words[0] != "can-sim")) {
+    throw UsageError("unknown launch target '" + words.back() + "' (sim or can-sim)");
   }
+  const bool can = words[0] == "can-sim";
+  if (!can && args.has("transport")) throw UsageError("--transport goes with can-sim");
+  const std::vector<ServiceBinary>& binaries = can ? canSimServices() : simServices();
   const bool demo = args.has("demo");
   for (const char* k : {"out", "demo-duration", "error-bound", "timeout"}) {
     if (!demo && args.has(k)) throw UsageError(std::string("--") + k + " goes with --demo");
   }
-  std::set<std::string> services;
+  std::set<std::string> services;  // to start
   if (args.has("services")) {
+    std::string known;
+    for (const auto& b : binaries) known += (known.empty() ? "" : ", ") + b.name;
     for (const auto& s : args.list("services")) {
-      if (std::find(stackServices().begin(), stackServices().end(), s) == stackServices().end()) {
-        throw UsageError("unknown service '" + s +
-                         "' (gateway, estimator, controller, supervisor)");
+      if (std::none_of(binaries.begin(), binaries.end(),
+                       [&](const ServiceBinary& b) { return b.name == s; })) {
+        throw UsageError("unknown service '" + s + "' (" + known + ")");
       }
       services.insert(s);
     }
   } else {
-    services.insert(stackServices().begin(), stackServices().end());
+    for (const auto& b : binaries) services.insert(b.name);
   }
-  if (demo && services.size() != stackServices().size()) {
-    throw UsageError("--demo needs all four services");
+  if (demo && services.size() != binaries.size()) {
+    throw UsageError(std::string("--demo needs all ") + (can ? "five" : "four") + " services");
+  }
+  std::set<std::string> dds_services;  // the ones StackReadiness waits for
+  for (const auto& s : services) {
+    if (s != "emulator") dds_services.insert(s);
+  }
+  int rt_priority = args.has("lockstep") ? 0 : 80;
+  if (args.has("rt-priority")) {
+    const std::string v = args.get("rt-priority");
+    if (v.empty() || v.size() > 2 || v.find_first_not_of("0123456789") != std::string::npos) {
+      throw UsageError("--rt-priority must be 0..99");
+    }
+    rt_priority = std::stoi(v);
   }
   std::string cycles;
   if (args.has("cycles")) {
@@ -122,7 +181,10 @@ int runLaunch(const std::vector<std::string>& argv_in) {
   demo_options.error_bound = args.number("error-bound", 0.01);
   if (!(demo_options.error_bound > 0.0)) throw UsageError("--error-bound must be positive");
 
-  const std::string config = configFile(args);
+  const bool default_config = !args.has("config") && std::getenv("PKM_CONFIG") == nullptr;
+  const std::string config = (can && default_config)
+                                 ? std::filesystem::absolute(PKM_DEFAULT_CAN_CONFIG).string()
+                                 : configFile(args);
   if (!std::filesystem::is_regular_file(config))
     throw std::runtime_error(config + ": config file not found");
   const std::string profiles = ddsProfiles(args);
@@ -134,14 +196,31 @@ int runLaunch(const std::vector<std::string>& argv_in) {
   if (bin_dir.empty()) {
     if (const char* env = std::getenv("PKM_BIN_DIR"); env != nullptr) bin_dir = env;
   }
+  // can-sim: the bus between the emulator and the gateway, and the emulator's control socket
+  // (fault injection: pkm-drive-emulator --control PATH --send "fault 2 0x2310"). The default
+  // unix socket lives in a directory of its own, removed when pkm exits.
+  std::string transport = args.get("transport", "");
+  std::unique_ptr<TempDir> can_dir;
+  std::string control;
+  if (can) {
+    can_dir = std::make_unique<TempDir>("pkm-can-sim");
+    if (transport.empty()) transport = "unix:" + can_dir->path() + "/can.sock";
+    control = can_dir->path() + "/emulator.ctl";
+  }
   std::vector<ChildSpec> specs;
-  for (const auto& s : simServices()) {
+  for (const auto& s : binaries) {
     if (!services.contains(s.name)) continue;
-    ChildSpec spec{
-        s.name,
-        resolveServiceBinary(s, bin_dir),
-        {"--config", config, "--dds-profiles", profiles, "--domain", std::to_string(domain)}};
-    if (args.has("lockstep")) spec.args.push_back("--lockstep");
+    ChildSpec spec{s.name, resolveServiceBinary(s, bin_dir), {"--config", config}};
+    if (s.name == "emulator") {
+      spec.args.insert(spec.args.end(), {"--transport", transport, "--control", control});
+    } else {
+      spec.args.insert(spec.args.end(),
+                       {"--dds-profiles", profiles, "--domain", std::to_string(domain)});
+      if (args.has("lockstep")) spec.args.push_back("--lockstep");
+      if (can && s.name == "gateway") spec.args.insert(spec.args.end(), {"--transport", transport});
+    }
+    const int prio = s.name == "supervisor" ? std::max(0, rt_priority - 10) : rt_priority;
+    if (prio > 0) spec.args.insert(spec.args.end(), {"--rt-priority", std::to_string(prio)});
     if (s.name == "gateway" && !cycles.empty()) {
       spec.args.push_back("--cycles");
       spec.args.push_back(cycles);
@@ -172,7 +251,7 @@ int runLaunch(const std::vector<std::string>& argv_in) {
       dds::Participant participant(po);
       bool up = false;
       {
-        StackReadiness ready(participant, services);
+        StackReadiness ready(participant, dds_services);
         up = ready.waitReady(ready_timeout, &stop);
         if (up) {
           std::string names;
@@ -224,11 +303,12 @@ int runLaunch(const std::vector<std::string>& argv_in) {
         }
         unexpected = true;
         children.log(e.name + " exited unexpectedly (" + describeStatus(e.status) + ")", true);
-        if (e.name == "gateway") {
-          children.log(
-              "without the gateway (the clock and the last line of defence) nothing "
-              "runs: stopping the stack",
-              true);
+        if (e.name == "gateway" || e.name == "emulator") {
+          children.log("without the " + e.name +
+                           (e.name == "gateway" ? " (the clock and the last line of defence)"
+                                                : " (the drives and the bus)") +
+                           " nothing runs: stopping the stack",
+                       true);
           stopping = true;
         } else if (demo) {
           children.log("the demo cannot go on: stopping the stack", true);

@@ -19,6 +19,17 @@ const std::vector<ServiceBinary>& simServices() {
   return s;
 }
 
+const std::vector<ServiceBinary>& canSimServices() {
+  static const std::vector<ServiceBinary> s = {
+      {"emulator", "pkm-drive-emulator", "drive-emulator"},
+      {"gateway", "pkm-drive-gateway", "drive-gateway"},
+      {"estimator", "pkm-estimator", "estimator"},
+      {"controller", "pkm-controller", "controller"},
+      {"supervisor", "pkm-supervisor", "supervisor"},
+  };
+  return s;
+}
+
 std::string selfDirectory() {
   std::error_code ec;
   const fs::path self = fs::read_symlink("/proc/self/exe", ec);

@@ -14,6 +14,9 @@ struct ServiceBinary {
 
 /// The four services of `pkm launch sim`, in start order.
 const std::vector<ServiceBinary>& simServices();
+/// The five processes of `pkm launch can-sim`, in start order: the drive emulator (the CAN
+/// bus and the drives), the CAN drive gateway, then the rest as in simServices().
+const std::vector<ServiceBinary>& canSimServices();
 
 /// The directory of the running pkm executable (/proc/self/exe).
 std::string selfDirectory();

@@ -46,6 +46,7 @@ int main(int argc, char** argv) {
   pkm::dds::ParticipantOptions o;
   bool lockstep = false;
   long long cycles = 0;
+  std::string rt_priority = "0";
   bool have_config = false;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
@@ -60,6 +61,8 @@ int main(int argc, char** argv) {
       ++i;
     } else if (i + 1 < argc && a == "--cycles") {
       cycles = std::atoll(argv[++i]);
+    } else if (i + 1 < argc && a == "--rt-priority") {
+      rt_priority = argv[++i];
     } else {
       std::cerr << "fake " << role << ": unknown argument " << a << "\n";
       return 1;
@@ -86,8 +89,8 @@ int main(int argc, char** argv) {
   o.name = "fake-" + role;
   pkm::cli::prebuildDdsTypes();
   pkm::dds::Participant p(o);
-  std::printf("fake %s up on domain %d%s\n", role.c_str(), p.domain(),
-              lockstep ? " (lock-step)" : "");
+  std::printf("fake %s up on domain %d%s, rt-priority %s\n", role.c_str(), p.domain(),
+              lockstep ? " (lock-step)" : "", rt_priority.c_str());
   std::fflush(stdout);
   std::fprintf(stderr, "fake %s: a line on stderr\n", role.c_str());
 

@@ -106,6 +106,17 @@ TEST(StackLaunch, StackUpThenCtrlCStopsEveryServiceCleanly) {
   }
   EXPECT_NE(out.find("[launch] stack up: gateway, estimator, controller, supervisor on domain"),
             std::string::npos);
+  // Real-time mode: the cyclic services at SCHED_FIFO 80 by default, the supervisor below.
+  for (const char* r : {"gateway", "estimator", "controller"}) {
+    EXPECT_NE(out.find("[" + std::string(r) + "] fake " + r + " up on domain " +
+                       std::to_string(test::testDomain()) + ", rt-priority 80"),
+              std::string::npos)
+        << out;
+  }
+  EXPECT_NE(out.find("fake supervisor up on domain " + std::to_string(test::testDomain()) +
+                     ", rt-priority 70"),
+            std::string::npos)
+      << out;
   EXPECT_NE(out.find("[launch] stopped: every service exited cleanly"), std::string::npos);
   expectAllGone(pids);
 }
@@ -193,7 +204,7 @@ TEST(StackLaunch, CyclesAndLockstepArePassedOnAndTheGatewaysEndStopsTheStack) {
   ASSERT_TRUE(WIFEXITED(status));
   EXPECT_EQ(WEXITSTATUS(status), 0) << launch.out() << launch.err();
   EXPECT_NE(launch.out().find("[gateway] fake gateway up on domain " +
-                              std::to_string(test::testDomain()) + " (lock-step)"),
+                              std::to_string(test::testDomain()) + " (lock-step), rt-priority 0"),
             std::string::npos)
       << launch.out();
   EXPECT_NE(launch.out().find("--lockstep --cycles 30"), std::string::npos) << launch.out();
