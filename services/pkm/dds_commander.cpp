@@ -52,6 +52,30 @@ bool reflectsOperatorAction(msg::OperatorAction action, int joint, const msg::Su
   return false;
 }
 
+bool gatewayReflects(msg::OperatorAction action, const msg::DriveStatus& s) {
+  if (action != msg::OPERATOR_ENABLE && action != msg::OPERATOR_DISABLE) return true;
+  int taken = 0, disabled = 0;
+  for (const auto st : s.state()) {
+    if (st == msg::DRIVE_ENABLED || st == msg::DRIVE_QUICK_STOP) ++taken;
+    if (st == msg::DRIVE_DISABLED) ++disabled;
+  }
+  return action == msg::OPERATOR_ENABLE ? taken > 0 && disabled == 0 : taken == 0;
+}
+
+namespace {
+std::string driveStates(const msg::DriveStatus& s) {
+  std::string out;
+  for (const auto st : s.state()) {
+    out += (out.empty() ? "" : ",") + std::string(st == msg::DRIVE_ENABLED      ? "ENABLED"
+                                                  : st == msg::DRIVE_DISABLED   ? "DISABLED"
+                                                  : st == msg::DRIVE_QUICK_STOP ? "QUICK_STOP"
+                                                  : st == msg::DRIVE_FAULT      ? "FAULT"
+                                                                                : "?");
+  }
+  return out;
+}
+}  // namespace
+
 Commander::Commander(dds::Participant& participant, std::chrono::milliseconds timeout)
     : participant_(participant),
       timeout_(timeout),
@@ -94,6 +118,10 @@ OperatorResult Commander::operate(msg::OperatorAction action, int joint) {
   if (!op_writer_) {
     op_writer_.emplace(participant_, dds::kOperatorCommandTopic, "operator_command_writer");
   }
+  const bool needs_gateway = !gatewayReflects(action, msg::DriveStatus{});
+  if (needs_gateway && !status_reader_) {
+    status_reader_.emplace(participant_, dds::kDriveStatusTopic, "drive_status_reader");
+  }
   waitForSupervisor(*op_writer_, dds::kOperatorCommandTopic);
   msg::OperatorCommand cmd;
   cmd.sequence_number(wallClockNs());
@@ -103,19 +131,37 @@ OperatorResult Commander::operate(msg::OperatorAction action, int joint) {
   r.sequence_number = cmd.sequence_number();
   const auto until = Clock::now() + timeout_;
   auto next_send = Clock::now();
+  bool supervisor_ok = false;
   while (true) {
     const auto now = Clock::now();
     if (now >= next_send) {
       if (!op_writer_->write(cmd)) throw std::runtime_error("cannot write the operator command");
       ++r.sends;
-      next_send = now + 500ms;
+      next_send = now + 250ms;
     }
     if (now >= until || (stop_ != nullptr && stop_->load())) break;
-    if (pollState(std::min(until, next_send)) &&
-        reflectsOperatorAction(action, joint, *last_state_)) {
+    const bool fresh_state = pollState(std::min(until, next_send));
+    if (fresh_state) supervisor_ok = reflectsOperatorAction(action, joint, *last_state_);
+    if (needs_gateway) {
+      msg::DriveStatus ds;
+      while (status_reader_->take(ds)) last_status_ = ds;
+    }
+    const bool gateway_ok =
+        !needs_gateway || (last_status_ && gatewayReflects(action, *last_status_));
+    if (supervisor_ok && gateway_ok) {
       r.state = *last_state_;
       return r;
     }
+  }
+  if (supervisor_ok) {
+    throw std::runtime_error(
+        std::string("the gateway did not confirm ") + operatorActionName(action) + " within " +
+        seconds(timeout_) +
+        (last_status_ ? ": drives " + driveStates(*last_status_) +
+                            (last_status_->message().size() > 0
+                                 ? " (" + last_status_->message().to_string() + ")"
+                                 : std::string())
+                      : std::string(": no ") + dds::kDriveStatusTopic + " from a gateway"));
   }
   const msg::Mode m = last_state_->mode();
   const bool latched = m == msg::MODE_ESTOP || m == msg::MODE_FAULT;

@@ -7,12 +7,17 @@
 // pkm/operator_command (reliable). First the commander waits until a supervisor is there (a
 // SupervisorState has arrived and the command writer is matched); it then writes the command
 // and re-sends the same sample (same sequence number, so receivers drop the repeat) every
-// 0.5 s until a SupervisorState received after the first write reflects it:
+// 0.25 s until a SupervisorState received after the first write reflects it:
 //   enable  -> mode READY, RUNNING or DEGRADED (operational; an ESTOP / FAULT needs a reset)
 //   hold    -> mode HOLD                       estop   -> mode ESTOP
 //   reset   -> mode neither ESTOP nor FAULT    (disable: READY or INIT; no command sends it)
 //   fault --joint J          -> J not in active_joints
 //   fault --clear --joint J  -> J in active_joints
+// enable and disable also need the gateway's word, since the drives are its business and the
+// supervisor's mode does not change with them: the newest DriveStatus (reliable,
+// transient-local) must show every drive taken (enable: none DISABLED, at least one ENABLED or
+// QUICK_STOP; disable: none ENABLED or QUICK_STOP). A gateway that missed the first copy
+// (its reader matched after the supervisor's) gets a later one.
 // Trajectories: a Trajectory with a fresh id (above any id the supervisor or the controller
 // has shown, and above a floor from the wall clock, since the supervisor ignores ids it has
 // seen) on pkm/trajectory (reliable, transient-local); the verdict is the first
@@ -31,6 +36,10 @@ namespace pkm::cli {
 
 /// True if state s shows that the operator action on joint has taken effect (table above).
 bool reflectsOperatorAction(msg::OperatorAction action, int joint, const msg::SupervisorState& s);
+
+/// True if the gateway's status s shows that enable / disable has taken effect (table above);
+/// true for every other action.
+bool gatewayReflects(msg::OperatorAction action, const msg::DriveStatus& s);
 
 struct OperatorResult {
   msg::SupervisorState state;  ///< the state that reflects the command
@@ -84,6 +93,8 @@ class Commander {
   dds::Reader<msg::SupervisorState> state_reader_;
   std::optional<dds::Writer<msg::OperatorCommand>> op_writer_;
   std::optional<dds::Writer<msg::Trajectory>> traj_writer_;
+  std::optional<dds::Reader<msg::DriveStatus>> status_reader_;
+  std::optional<msg::DriveStatus> last_status_;
   std::optional<msg::SupervisorState> last_state_;
   const std::atomic<bool>* stop_ = nullptr;
 };

@@ -26,6 +26,10 @@ foreach(name test_stack_cli test_stack_launch test_deploy)
   target_link_libraries(${name} PRIVATE pkm::dds fastrtps nlohmann_json::nlohmann_json yaml-cpp
                         GTest::gtest_main pkm_warnings)
   target_compile_definitions(${name} PRIVATE ${PKM_STACK_CLI_DEFS})
+  if(name STREQUAL "test_stack_cli")  # gatewayReflects() is tested directly
+    target_sources(${name} PRIVATE ${PROJECT_SOURCE_DIR}/services/pkm/dds_commander.cpp
+                                   ${PROJECT_SOURCE_DIR}/services/pkm/dds_message_json.cpp)
+  endif()
   add_dependencies(${name} pkm pkm_fake_service)
   gtest_discover_tests(${name} PROPERTIES LABELS cli)
 endforeach()

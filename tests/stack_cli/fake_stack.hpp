@@ -260,17 +260,26 @@ class FakeGateway {
     js.joint({0, 1, 2});
     js.position({0.1, 0.2, 0.3});
     js_writer_.write(js);
+    // The drives follow enable / disable / estop, as the real gateways' do; the status goes out
+    // on change and every 10 cycles.
     msg::OperatorCommand op;
+    bool changed = false;
     while (op_reader_.take(op)) {
+      const bool was = enabled_;
+      if (op.action() == msg::OPERATOR_ENABLE) enabled_ = true;
+      if (op.action() == msg::OPERATOR_DISABLE || op.action() == msg::OPERATOR_ESTOP)
+        enabled_ = false;
+      changed = changed || was != enabled_;
     }
     msg::DriveCommand dc;
     while (cmd_reader_.take(dc)) {
     }
-    if (cycle_ % 10 == 1) {
+    if (cycle_ % 10 == 1 || changed) {
       msg::DriveStatus ds;
       ds.cycle(cycle_);
       ds.joint({0, 1, 2});
-      ds.state({msg::DRIVE_ENABLED, msg::DRIVE_ENABLED, msg::DRIVE_ENABLED});
+      const msg::DriveState st = enabled_ ? msg::DRIVE_ENABLED : msg::DRIVE_DISABLED;
+      ds.state({st, st, st});
       ds.cycles(cycle_);
       ds.latency_p50_us(kFakeP50);
       ds.latency_p99_us(kFakeP99);
@@ -288,6 +297,7 @@ class FakeGateway {
   dds::Reader<msg::OperatorCommand> op_reader_;
   dds::Reader<msg::DriveCommand> cmd_reader_;
   std::uint64_t cycle_ = 0;
+  bool enabled_ = false;
 };
 
 class FakeEstimator {

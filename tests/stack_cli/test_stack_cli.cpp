@@ -10,6 +10,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "dds_commander.hpp"
 #include "fake_stack.hpp"
 #include "run_command.hpp"
 #include "stack_test_util.hpp"
@@ -40,14 +41,17 @@ void expectCleanError(const test::CommandResult& r, int code, const std::string&
 /// The fake supervisor (and optionally the fake controller) on a thread of this process.
 class FakeStackThread {
  public:
-  explicit FakeStackThread(test::FakeSupervisorOptions o = {}, bool with_controller = false)
+  explicit FakeStackThread(test::FakeSupervisorOptions o = {}, bool with_controller = false,
+                           bool with_gateway = false)
       : participant_(test::testParticipant("fake-supervisor")),
         supervisor_(participant_, std::move(o)) {
     if (with_controller) controller_.emplace(participant_);
+    if (with_gateway) gateway_.emplace(participant_);
     thread_ = std::thread([this] {
       while (!stop_) {
         supervisor_.step();  // paced by its reader's 10 ms wait
         if (controller_) controller_->step();
+        if (gateway_) gateway_->step();
       }
     });
   }
@@ -61,6 +65,7 @@ class FakeStackThread {
   dds::Participant participant_;
   test::FakeSupervisor supervisor_;
   std::optional<test::FakeController> controller_;
+  std::optional<test::FakeGateway> gateway_;
   std::atomic<bool> stop_{false};
   std::thread thread_;
 };
@@ -221,7 +226,7 @@ TEST(StackCliEcho, ErrorsAreOneLine) {
 // ------------------------------------------------------------------- operator commands
 
 TEST(StackCliOperator, EachCommandIsSentAndConfirmedByTheSupervisorState) {
-  FakeStackThread fake;
+  FakeStackThread fake({}, false, /*with_gateway=*/true);
   struct Case {
     std::string cmd;
     msg::OperatorAction action;
@@ -284,6 +289,36 @@ TEST(StackCliOperator, FaultMarksAndClearsADriveByName) {
   cmds = fake.supervisor().commands();
   EXPECT_EQ(cmds.back().action(), msg::OPERATOR_CLEAR_FAULTED);
   EXPECT_EQ(cmds.back().joint(), 1);
+}
+
+// The supervisor's mode does not change with enable: the gateway's drive_status must show the
+// drives taken, or the command has not reached the drives.
+TEST(StackCliOperator, EnableWaitsForTheGatewayToTakeTheDrives) {
+  {
+    FakeStackThread fake({}, false, /*with_gateway=*/true);
+    const auto r = pkm("enable --json --timeout 10" + dom());
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+  }
+  FakeStackThread no_gateway;
+  expectCleanError(pkm("enable --timeout 1" + dom()), 1,
+                   "the gateway did not confirm ENABLE within 1 s: no pkm/drive_status from a "
+                   "gateway");
+}
+
+TEST(StackCliOperator, GatewayReflectsEnableOnlyWhenNoDriveIsLeftDisabled) {
+  msg::DriveStatus s;
+  EXPECT_FALSE(cli::gatewayReflects(msg::OPERATOR_ENABLE, s)) << "no drives";
+  s.state({msg::DRIVE_ENABLED, msg::DRIVE_DISABLED, msg::DRIVE_ENABLED});
+  EXPECT_FALSE(cli::gatewayReflects(msg::OPERATOR_ENABLE, s));
+  EXPECT_FALSE(cli::gatewayReflects(msg::OPERATOR_DISABLE, s));
+  s.state({msg::DRIVE_ENABLED, msg::DRIVE_QUICK_STOP, msg::DRIVE_FAULT});
+  EXPECT_TRUE(cli::gatewayReflects(msg::OPERATOR_ENABLE, s));
+  s.state({msg::DRIVE_FAULT, msg::DRIVE_FAULT, msg::DRIVE_FAULT});
+  EXPECT_FALSE(cli::gatewayReflects(msg::OPERATOR_ENABLE, s)) << "nothing to enable";
+  EXPECT_TRUE(cli::gatewayReflects(msg::OPERATOR_DISABLE, s));
+  s.state({msg::DRIVE_DISABLED, msg::DRIVE_FAULT, msg::DRIVE_DISABLED});
+  EXPECT_TRUE(cli::gatewayReflects(msg::OPERATOR_DISABLE, s));
+  EXPECT_TRUE(cli::gatewayReflects(msg::OPERATOR_HOLD, s)) << "not the gateway's business";
 }
 
 TEST(StackCliOperator, NoSupervisorIsATimeoutError) {
