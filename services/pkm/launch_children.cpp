@@ -17,6 +17,8 @@
 #include <set>
 #include <stdexcept>
 
+#include "pkm/dds/shm_cleanup.hpp"
+
 namespace pkm::cli {
 
 namespace {
@@ -289,49 +291,6 @@ int ChildSet::shutdown(int sig, std::chrono::milliseconds grace) {
   return killed_ - before;
 }
 
-namespace {
-
-// Fast DDS data-sharing segments (/dev/shm/fast_datasharing_<writer guid prefix>_<entity>),
-// which `fastdds shm clean` does not handle, of the killed processes: the GUID prefix
-// carries the low 16 bits of the writer's pid in bytes 4-5 (little-endian). A segment still
-// mapped by a live process (per /proc/*/maps) is left alone. Returns how many were removed.
-int removeDataSharingSegments(const std::vector<pid_t>& killed) {
-  namespace fs = std::filesystem;
-  std::vector<std::string> candidates;
-  std::error_code ec;
-  for (const auto& e : fs::directory_iterator("/dev/shm", ec)) {
-    const std::string name = e.path().filename().string();
-    const std::string tag = "fast_datasharing_";
-    if (name.rfind(tag, 0) != 0) continue;
-    unsigned b[6] = {};
-    if (std::sscanf(name.c_str() + tag.size(), "%2x.%2x.%2x.%2x.%2x.%2x", &b[0], &b[1], &b[2],
-                    &b[3], &b[4], &b[5]) != 6) {
-      continue;
-    }
-    const unsigned pid16 = b[4] | (b[5] << 8);
-    for (pid_t p : killed) {
-      if ((static_cast<unsigned>(p) & 0xffffu) == pid16) candidates.push_back(name);
-    }
-  }
-  if (candidates.empty()) return 0;
-  std::set<std::string> mapped;
-  for (const auto& proc : fs::directory_iterator("/proc", ec)) {
-    std::ifstream maps(proc.path() / "maps");
-    std::string line;
-    while (std::getline(maps, line)) {
-      const auto at = line.find("/dev/shm/fast_datasharing_");
-      if (at != std::string::npos) mapped.insert(line.substr(at + 9));
-    }
-  }
-  int removed = 0;
-  for (const auto& name : candidates) {
-    if (!mapped.contains(name) && fs::remove(fs::path("/dev/shm") / name, ec)) ++removed;
-  }
-  return removed;
-}
-
-}  // namespace
-
 void ChildSet::killAllNow() {
   bool any = false;
   std::vector<pid_t> killed;
@@ -374,7 +333,7 @@ void ChildSet::killAllNow() {
             "): /dev/shm/fastrtps_* of the killed processes may remain",
         true);
   }
-  if (const int n = removeDataSharingSegments(killed); n > 0) {
+  if (const int n = dds::removeDataSharingSegments(killed); n > 0) {
     log("removed " + std::to_string(n) + " data-sharing segment(s) of the killed processes " +
         "(/dev/shm/fast_datasharing_*)");
   }

@@ -20,6 +20,7 @@
 
 #include "pkm/dds/endpoint.hpp"
 #include "pkm/dds/participant.hpp"
+#include "pkm/dds/shm_cleanup.hpp"
 
 namespace pkm::test {
 
@@ -99,6 +100,7 @@ class Stack {
                                      "--dds-profiles",           PKM_PROFILES, "--domain",
                                      std::to_string(domain_)};
     if (lockstep_) args.emplace_back("--lockstep");
+    args.insert(args.end(), common_args_.begin(), common_args_.end());
     args.insert(args.end(), extra.begin(), extra.end());
     const std::string log = dir_ + "/" + name + ".log";
     // Everything the child needs is prepared before fork(): the parent has DDS threads, so the
@@ -120,17 +122,22 @@ class Stack {
     pids_[name] = pid;
   }
 
+  /// Arguments every service started from now on gets (e.g. --rt-priority N).
+  void setCommonArgs(std::vector<std::string> args) { common_args_ = std::move(args); }
+
   void startAll() {
     for (const char* n : {"supervisor", "estimator", "controller", "gateway"}) start(n);
   }
 
   /// kill -9 (or another signal) one service and reap it.
   void kill9(const std::string& name) {
-    kill(pids_.at(name), SIGKILL);
+    const pid_t pid = pids_.at(name);
+    kill(pid, SIGKILL);
     reap(name, 5000);
     // A killed participant leaves its shared-memory segments and port locks behind; a later
     // participant that reuses the port can stall on them. Remove the dead ones.
     std::system("fastdds shm clean > /dev/null 2>&1");
+    dds::removeDataSharingSegments({pid});
   }
 
   /// Exit status of a stopped service (SIGTERM then wait).
@@ -153,6 +160,14 @@ class Stack {
     c.sequence_number(++op_sequence_);
     c.action(action);
     c.joint(joint);
+    // Operator commands are volatile: wait (bounded) until the readers of the running
+    // supervisor and gateway are matched, or the one that matched late would miss it.
+    int want = 0;
+    for (const char* n : {"supervisor", "gateway"}) {
+      const auto it = pids_.find(n);
+      want += it != pids_.end() && it->second > 0 ? 1 : 0;
+    }
+    op->waitForReaders(want, 10s);
     op->write(c);
   }
 
@@ -208,6 +223,7 @@ class Stack {
 
   std::string config_;
   bool lockstep_;
+  std::vector<std::string> common_args_;
   int domain_;
   std::string dir_;
   std::unique_ptr<dds::Participant> participant_;

@@ -1,0 +1,17 @@
+#pragma once
+// Clean-up after a participant was killed (kill -9): `fastdds shm clean` removes the SHM
+// transport's segments (/dev/shm/fastrtps_*) but not the data-sharing pools
+// (/dev/shm/fast_datasharing_*) of the killed process's writers.
+
+#include <sys/types.h>
+
+#include <vector>
+
+namespace pkm::dds {
+
+/// Removes the data-sharing segments of the killed processes: the GUID prefix in a segment's
+/// name carries the low 16 bits of the writer's pid; a segment still mapped by a live process
+/// (per /proc/*/maps) is left alone. Returns how many were removed.
+int removeDataSharingSegments(const std::vector<pid_t>& killed);
+
+}  // namespace pkm::dds

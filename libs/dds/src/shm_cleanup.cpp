@@ -1,0 +1,48 @@
+#include "pkm/dds/shm_cleanup.hpp"
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <set>
+#include <string>
+
+namespace pkm::dds {
+
+// Segment names: fast_datasharing_<writer GUID prefix>_<entity>; bytes 4-5 of the prefix
+// are the low 16 bits of the pid, little-endian.
+int removeDataSharingSegments(const std::vector<pid_t>& killed) {
+  namespace fs = std::filesystem;
+  std::vector<std::string> candidates;
+  std::error_code ec;
+  for (const auto& e : fs::directory_iterator("/dev/shm", ec)) {
+    const std::string name = e.path().filename().string();
+    const std::string tag = "fast_datasharing_";
+    if (name.rfind(tag, 0) != 0) continue;
+    unsigned b[6] = {};
+    if (std::sscanf(name.c_str() + tag.size(), "%2x.%2x.%2x.%2x.%2x.%2x", &b[0], &b[1], &b[2],
+                    &b[3], &b[4], &b[5]) != 6) {
+      continue;
+    }
+    const unsigned pid16 = b[4] | (b[5] << 8);
+    for (pid_t p : killed) {
+      if ((static_cast<unsigned>(p) & 0xffffu) == pid16) candidates.push_back(name);
+    }
+  }
+  if (candidates.empty()) return 0;
+  std::set<std::string> mapped;
+  for (const auto& proc : fs::directory_iterator("/proc", ec)) {
+    std::ifstream maps(proc.path() / "maps");
+    std::string line;
+    while (std::getline(maps, line)) {
+      const auto at = line.find("/dev/shm/fast_datasharing_");
+      if (at != std::string::npos) mapped.insert(line.substr(at + 9));
+    }
+  }
+  int removed = 0;
+  for (const auto& name : candidates) {
+    if (!mapped.contains(name) && fs::remove(fs::path("/dev/shm") / name, ec)) ++removed;
+  }
+  return removed;
+}
+
+}  // namespace pkm::dds
