@@ -275,18 +275,13 @@ struct SimGatewayNode::Impl {
     }
   }
 
-  // Ends cycle k: torque selection, plant step, publish cycle k+1.
+  // Ends cycle k: torque selection, publish cycle k+1, then the plant step over it.
   void advance(bool fresh) {
     const bool tripped = guard.tickWatchdog(fresh);
     if (!fresh) ++late_cycles;
-    // The command from cycle k is applied from cycle k+1 on: step with what was applied,
-    // then latch the new command (or zero) for the next period.
-    const kin::Status st = plant.step(tau_applied);
-    if (st != kin::Status::kOk && !plant_fault) {
-      plant_fault = true;
-      status_due = true;
-      log.push(Level::kError, "plant step failed; drives faulted", cycle, static_cast<double>(st));
-    }
+    // The command from cycle k is applied from cycle k+1 on. The plant has already been
+    // stepped over cycle k (stepPlant(), right after the last publish); latch the new command
+    // (or zero) for the next period.
     const bool run = enabled && !estop && !plant_fault && !tripped;
     for (int k = 0; k < n; ++k) {
       tau_applied(k) = (run && !faulted[static_cast<std::size_t>(k)]) ? tau_next(k) : 0.0;
@@ -306,6 +301,19 @@ struct SimGatewayNode::Impl {
     if (status_due || cycle % static_cast<std::uint64_t>(status_every) == 0) {
       publishStatus();
       status_due = false;
+    }
+    stepPlant();
+  }
+
+  // Integrates the period that has just begun with the torque latched for it. It depends on
+  // nothing the next command can change, so it runs after joint_state is out, while the
+  // estimator and controller work, not between the deadline and the publish.
+  void stepPlant() {
+    const kin::Status st = plant.step(tau_applied);
+    if (st != kin::Status::kOk && !plant_fault) {
+      plant_fault = true;
+      status_due = true;
+      log.push(Level::kError, "plant step failed; drives faulted", cycle, static_cast<double>(st));
     }
   }
 
@@ -349,6 +357,7 @@ int SimGatewayNode::run(const std::atomic<bool>& stop, long long max_cycles) {
   Impl& s = *impl_;
   s.publishJointState();
   s.publishStatus();
+  s.stepPlant();
   long long deadline = monotonicNs() + s.period_ns;
   const auto timeout_ns = static_cast<long long>(s.cfg.lockstep_timeout * 1e9);
   while (!stop.load() && (max_cycles == 0 || static_cast<long long>(s.cycle) < max_cycles)) {
