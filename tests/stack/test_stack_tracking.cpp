@@ -39,7 +39,18 @@ TEST(Stack, TracksTheDemoCircleWithinTwiceTheSingleProcessError) {
   stack.startAll();
   ASSERT_TRUE(stack.waitMode(msg::MODE_READY, 30s)) << stack.logs();
   stack.operatorCommand(msg::OPERATOR_ENABLE);
+  msg::DriveStatus before, after;
+  ASSERT_TRUE(stack.waitFor<msg::DriveStatus>(
+      *stack.drive_status, [](const auto&) { return true; }, 10s, &before));
   const double rms = runCircle(stack, 1, 1.0, 3.0);
+  ASSERT_TRUE(stack.waitFor<msg::DriveStatus>(
+      *stack.drive_status, [&](const auto& d) { return d.cycles() > before.cycles() + 3000; }, 10s,
+      &after));
+  // Lock-step: every cycle of the run had its command (a lost sample, or a command the gateway
+  // rejected, would be a late cycle) and the watchdog never fired.
+  EXPECT_EQ(after.late_cycles(), before.late_cycles()) << stack.logs();
+  EXPECT_EQ(after.watchdog_trips(), before.watchdog_trips());
+  EXPECT_EQ(after.rejected_commands(), before.rejected_commands());
   std::printf("stack: RMS tracking error %.3g m over the 1 Hz circle\n", rms);
   // The same circle closed in one process (pkm track), with the same plant and controller.
   const auto r = runCommand(std::string(PKM_EXE) + " track --config " + PKM_RIG_CONFIG +
