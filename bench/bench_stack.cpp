@@ -5,8 +5,11 @@
 //  2. the stack's loop latency in real-time mode at 1 kHz: joint_state k published ->
 //     drive_command k received at the gateway (the gateway's own histogram), late cycles;
 //  3. lock-step throughput of the whole stack in simulated cycles per second.
-// Usage: bench_stack [--seconds S] [--pings N]
+// Each runs twice: with normal scheduling, and with the cyclic processes at SCHED_FIFO (the
+// rig's configuration, `--rt-priority`; the ping-pong then runs at the same priority).
+// Usage: bench_stack [--seconds S] [--pings N] [--rt-priority P] [--only loop|lockstep]
 
+#include <sched.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -58,6 +61,14 @@ int pong(int domain, int count) {
     }
   }
   return 0;
+}
+
+// SCHED_FIFO at prio (0: back to normal) for this thread and the threads and children it
+// creates afterwards; false if refused.
+bool setScheduling(int prio) {
+  sched_param sp{};
+  sp.sched_priority = prio;
+  return sched_setscheduler(0, prio > 0 ? SCHED_FIFO : SCHED_OTHER, &sp) == 0;
 }
 
 struct Percentiles {
@@ -117,82 +128,138 @@ double runCircle(Stack&, std::uint32_t, double, double) {
 }
 }  // namespace pkm::test
 
+namespace {
+
+using namespace pkm;
+using namespace std::chrono_literals;
+
+struct LoopFigures {
+  double p50 = 0, p99 = 0, p999 = 0, max = 0, late_pct = 0, rms = 0;
+  unsigned long long cycles = 0, late = 0;
+  bool ok = false;
+};
+
+// The stack in real-time mode for `seconds` of the demo circle. The latency percentiles are the
+// gateway's histogram since it started (a second or so of start-up included); late cycles are
+// counted over the measured window only.
+LoopFigures runLoop(double seconds, int rt_priority) {
+  LoopFigures f;
+  test::Stack stack(PKM_RIG_CONFIG, /*lockstep=*/false);
+  if (rt_priority > 0) {
+    stack.setCommonArgs({"--rt-priority", std::to_string(rt_priority)});
+  }
+  stack.startAll();
+  if (!stack.waitMode(msg::MODE_READY, 60s)) {
+    std::printf("stack did not come up\n%s\n", stack.logs().c_str());
+    return f;
+  }
+  stack.operatorCommand(msg::OPERATOR_ENABLE);
+  stack.trajectory->write(test::circle(1, 0.30, 0.0, 0.08, 1.0, seconds + 5));
+  msg::DriveStatus first, last;
+  stack.waitFor<msg::DriveStatus>(
+      *stack.drive_status, [](const auto&) { return true; }, 10s, &first);
+  const auto until = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
+  while (std::chrono::steady_clock::now() < until) {
+    stack.waitFor<msg::DriveStatus>(
+        *stack.drive_status, [](const auto&) { return true; }, 1s, &last);
+  }
+  msg::ControllerStatus c;
+  stack.waitFor<msg::ControllerStatus>(
+      *stack.controller, [](const auto&) { return true; }, 2s, &c);
+  f.p50 = last.latency_p50_us();
+  f.p99 = last.latency_p99_us();
+  f.p999 = last.latency_p999_us();
+  f.max = last.latency_max_us();
+  f.cycles = last.cycles() - first.cycles();
+  f.late = last.late_cycles() - first.late_cycles();
+  f.late_pct = 100.0 * static_cast<double>(f.late) /
+               static_cast<double>(std::max<unsigned long long>(1, f.cycles));
+  f.rms = c.rms_error();
+  f.ok = true;
+  return f;
+}
+
+double runLockstep(double seconds, int rt_priority) {
+  test::Stack stack(PKM_RIG_CONFIG, /*lockstep=*/true);
+  if (rt_priority > 0) {
+    stack.setCommonArgs({"--rt-priority", std::to_string(rt_priority)});
+  }
+  stack.startAll();
+  if (!stack.waitMode(msg::MODE_READY, 60s)) return 0.0;
+  stack.operatorCommand(msg::OPERATOR_ENABLE);
+  stack.trajectory->write(test::circle(1, 0.30, 0.0, 0.08, 1.0, 1e6));
+  msg::DriveStatus a, b;
+  stack.waitFor<msg::DriveStatus>(
+      *stack.drive_status, [](const auto&) { return true; }, 10s, &a);
+  const long long t0 = nowNs();
+  const auto until = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
+  while (std::chrono::steady_clock::now() < until) {
+    stack.waitFor<msg::DriveStatus>(
+        *stack.drive_status, [](const auto&) { return true; }, 1s, &b);
+  }
+  const double dt = static_cast<double>(nowNs() - t0) / 1e9;
+  return static_cast<double>(b.cycles() - a.cycles()) / dt;
+}
+
+}  // namespace
+
 int main(int argc, char** argv) {
   if (argc >= 4 && std::strcmp(argv[1], "--pong") == 0)
     return pong(std::atoi(argv[2]), std::atoi(argv[3]));
   double seconds = 60.0;
   int pings = 5000;
+  int rt = 80;
+  std::string only;  // "loop" or "lockstep": one part only
   for (int i = 1; i + 1 < argc; i += 2) {
     if (std::strcmp(argv[i], "--seconds") == 0) seconds = std::atof(argv[i + 1]);
     if (std::strcmp(argv[i], "--pings") == 0) pings = std::atoi(argv[i + 1]);
+    if (std::strcmp(argv[i], "--rt-priority") == 0) rt = std::atoi(argv[i + 1]);
+    if (std::strcmp(argv[i], "--only") == 0) only = argv[i + 1];
   }
   const int base = 150 + static_cast<int>(getpid() % 40);
+  bool all_met = true;
 
-  std::printf("== raw Fast DDS ping-pong, two processes, best effort (%d round trips)\n", pings);
-  const Percentiles raw = pingPong(base, pings);
-  std::printf("round trip us: p50 %.1f  p99 %.1f  p99.9 %.1f  max %.1f\n", raw.p50, raw.p99,
-              raw.p999, raw.max);
-  const double three_hops = 3.0 * raw.p50 / 2.0;
-  std::printf("three raw one-way hops (p50): %.1f us\n", three_hops);
+  for (const int prio : {0, rt}) {
+    if (only == "lockstep") break;
+    const char* sched = prio > 0 ? "SCHED_FIFO" : "normal scheduling";
+    if (prio > 0 && !setScheduling(prio)) {
+      std::printf("== SCHED_FIFO %d refused here: real-time figures skipped\n", prio);
+      all_met = false;
+      break;
+    }
+    std::printf("== raw Fast DDS ping-pong, two processes, best effort, %s (%d round trips)\n",
+                sched, pings);
+    const Percentiles raw = pingPong(base + (prio > 0 ? 1 : 0), pings);
+    setScheduling(0);
+    std::printf("round trip us: p50 %.1f  p99 %.1f  p99.9 %.1f  max %.1f\n", raw.p50, raw.p99,
+                raw.p999, raw.max);
+    const double three_hops = 3.0 * raw.p50 / 2.0;
+    std::printf("three raw one-way hops (p50): %.1f us\n", three_hops);
 
-  std::printf("== stack loop latency, real-time mode, 1 kHz, %.0f s of the demo circle\n", seconds);
-  double loop_p50 = 0;
-  {
-    test::Stack stack(PKM_RIG_CONFIG, /*lockstep=*/false);
-    stack.startAll();
-    if (!stack.waitMode(msg::MODE_READY, 60s)) {
-      std::printf("stack did not come up\n%s\n", stack.logs().c_str());
-      return 1;
-    }
-    stack.operatorCommand(msg::OPERATOR_ENABLE);
-    stack.trajectory->write(test::circle(1, 0.30, 0.0, 0.08, 1.0, seconds + 5));
-    // Measure the loop while the circle runs: status at start and end of the window.
-    msg::DriveStatus first, last;
-    stack.waitFor<msg::DriveStatus>(
-        *stack.drive_status, [](const auto&) { return true; }, 10s, &first);
-    const auto until = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
-    while (std::chrono::steady_clock::now() < until) {
-      stack.waitFor<msg::DriveStatus>(
-          *stack.drive_status, [](const auto&) { return true; }, 1s, &last);
-    }
-    msg::ControllerStatus c;
-    stack.waitFor<msg::ControllerStatus>(
-        *stack.controller, [](const auto&) { return true; }, 2s, &c);
-    const double late_pct = 100.0 * static_cast<double>(last.late_cycles()) /
-                            static_cast<double>(std::max<std::uint64_t>(1, last.cycles()));
-    std::printf("loop latency us: p50 %.0f  p99 %.0f  p99.9 %.0f  max %.0f  (%llu cycles)\n",
-                last.latency_p50_us(), last.latency_p99_us(), last.latency_p999_us(),
-                last.latency_max_us(), static_cast<unsigned long long>(last.cycles()));
-    std::printf("late cycles: %llu (%.3f %%)   tracking RMS %.3g m, max %.3g m\n",
-                static_cast<unsigned long long>(last.late_cycles()), late_pct, c.rms_error(),
-                c.max_error());
+    std::printf("== stack loop latency, real-time mode, 1 kHz, %.0f s of the demo circle, %s\n",
+                seconds, sched);
+    const LoopFigures f = runLoop(seconds, prio);
+    if (!f.ok) return 1;
+    std::printf("loop latency us: p50 %.0f  p99 %.0f  p99.9 %.0f  max %.0f\n", f.p50, f.p99, f.p999,
+                f.max);
+    std::printf("late cycles: %llu of %llu (%.3f %%)   tracking RMS %.3g m\n", f.late, f.cycles,
+                f.late_pct, f.rms);
+    const bool p50_ok = f.p50 <= 2 * three_hops;
+    const bool p99_ok = f.p99 <= 1000.0;
+    const bool late_ok = f.late_pct < 0.1;
     std::printf(
-        "deadline misses seen by this monitor: drive_status %llu\n",
-        static_cast<unsigned long long>(stack.drive_status->status().deadline_missed.load()));
-    loop_p50 = last.latency_p50_us();
+        "targets: p50 <= 2 x three hops (%.0f us): %s; p99 <= 1000 us: %s; late < 0.1 %%: %s\n",
+        2 * three_hops, p50_ok ? "met" : "NOT met", p99_ok ? "met" : "NOT met",
+        late_ok ? "met" : "NOT met");
+    all_met = all_met && (prio == 0 || (p50_ok && p99_ok && late_ok));
   }
-  std::printf("targets: p50 <= 2 x three hops (%.0f us): %s; p99 <= 1000 us; late < 0.1 %%\n",
-              2 * three_hops, loop_p50 <= 2 * three_hops ? "met" : "NOT met");
 
-  std::printf("== lock-step throughput\n");
-  {
-    test::Stack stack(PKM_RIG_CONFIG, /*lockstep=*/true);
-    stack.startAll();
-    if (!stack.waitMode(msg::MODE_READY, 60s)) return 1;
-    stack.operatorCommand(msg::OPERATOR_ENABLE);
-    stack.trajectory->write(test::circle(1, 0.30, 0.0, 0.08, 1.0, 1e6));
-    msg::DriveStatus a, b;
-    stack.waitFor<msg::DriveStatus>(
-        *stack.drive_status, [](const auto&) { return true; }, 10s, &a);
-    const long long t0 = nowNs();
-    const auto until = std::chrono::steady_clock::now() + 10s;
-    while (std::chrono::steady_clock::now() < until) {
-      stack.waitFor<msg::DriveStatus>(
-          *stack.drive_status, [](const auto&) { return true; }, 1s, &b);
-    }
-    const double dt = static_cast<double>(nowNs() - t0) / 1e9;
-    std::printf("lock-step: %.0f simulated cycles per second (target >= 3000)\n",
-                static_cast<double>(b.cycles() - a.cycles()) / dt);
-  }
+  if (only == "loop") return 0;
+  std::printf("== lock-step throughput, normal scheduling (the launcher's lock-step default)\n");
+  const double ls = runLockstep(10.0, 0);
+  std::printf("lock-step: %.0f simulated cycles per second (target >= 3000): %s\n", ls,
+              ls >= 3000 ? "met" : "NOT met");
+  std::printf("summary: real-time targets with SCHED_FIFO %s; lock-step %s\n",
+              all_met ? "met" : "NOT met", ls >= 3000 ? "met" : "NOT met");
   return 0;
 }
