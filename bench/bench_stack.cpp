@@ -259,7 +259,9 @@ int main(int argc, char** argv) {
   const double ls = runLockstep(10.0, 0);
   std::printf("lock-step: %.0f simulated cycles per second (target >= 3000): %s\n", ls,
               ls >= 3000 ? "met" : "NOT met");
-  std::printf("summary: real-time targets with SCHED_FIFO %s; lock-step %s\n",
-              all_met ? "met" : "NOT met", ls >= 3000 ? "met" : "NOT met");
+  if (only.empty()) {
+    std::printf("summary: real-time targets with SCHED_FIFO %s; lock-step %s\n",
+                all_met ? "met" : "NOT met", ls >= 3000 ? "met" : "NOT met");
+  }
   return 0;
 }

@@ -104,4 +104,18 @@ double LatencyHistogram::percentile(double p) const {
   return max_;
 }
 
+void LoopLatency::published(std::uint64_t cycle, long long now_ns) {
+  const std::size_t i = cycle % kWindow;
+  published_ns_[i] = now_ns;
+  published_cycle_[i] = cycle;
+  answered_[i] = false;
+}
+
+void LoopLatency::received(std::uint64_t cycle, long long now_ns) {
+  const std::size_t i = cycle % kWindow;
+  if (published_cycle_[i] != cycle || answered_[i]) return;  // too old, or already counted
+  answered_[i] = true;
+  hist_.add(static_cast<double>(now_ns - published_ns_[i]) / 1e3);
+}
+
 }  // namespace pkm::svc

@@ -83,4 +83,22 @@ class LatencyHistogram {
   double max_ = 0.0;
 };
 
+/// The loop latency of each cycle: joint_state k published -> the first valid drive_command
+/// of cycle k received, whenever it arrives (a command that misses its cycle's deadline is
+/// counted too, at its real latency), for commands up to kWindow cycles old.
+class LoopLatency {
+ public:
+  static constexpr std::uint64_t kWindow = 16;
+  void published(std::uint64_t cycle, long long now_ns);
+  /// An accepted command computed from joint_state `cycle`.
+  void received(std::uint64_t cycle, long long now_ns);
+  const LatencyHistogram& histogram() const { return hist_; }
+
+ private:
+  LatencyHistogram hist_;
+  std::array<long long, kWindow> published_ns_{};
+  std::array<std::uint64_t, kWindow> published_cycle_{};
+  std::array<bool, kWindow> answered_{};
+};
+
 }  // namespace pkm::svc

@@ -250,7 +250,7 @@ struct DriveGatewayNode::Impl {
       js.torque()[i] = network.feedback(k).torque;
       js.drive_state()[i] = driveState(k);
     }
-    publish_ns = monotonicNs();
+    latency.published(cycle, monotonicNs());
     js_writer.write(js);
     command_seen_for_cycle = false;
   }
@@ -301,10 +301,10 @@ struct DriveGatewayNode::Impl {
     ds.rejected_commands(guard.rejected() + rejected_operator);
     ds.watchdog_trips(guard.trips());
     ds.cycles(cycle);
-    ds.latency_p50_us(hist.percentile(50));
-    ds.latency_p99_us(hist.percentile(99));
-    ds.latency_p999_us(hist.percentile(99.9));
-    ds.latency_max_us(hist.max());
+    ds.latency_p50_us(latency.histogram().percentile(50));
+    ds.latency_p99_us(latency.histogram().percentile(99));
+    ds.latency_p999_us(latency.histogram().percentile(99.9));
+    ds.latency_max_us(latency.histogram().max());
     ds.late_cycles(late_cycles);
     composeMessage();
     status_writer.write(ds);
@@ -322,10 +322,8 @@ struct DriveGatewayNode::Impl {
                  static_cast<double>(cmd.stamp().cycle()));
         continue;
       }
-      if (cmd.stamp().cycle() == cycle && !command_seen_for_cycle) {
-        hist.add(static_cast<double>(monotonicNs() - publish_ns) / 1e3);
-        command_seen_for_cycle = true;
-      }
+      latency.received(cmd.stamp().cycle(), monotonicNs());
+      if (cmd.stamp().cycle() == cycle) command_seen_for_cycle = true;
       fresh = true;
     }
     return fresh;
@@ -491,7 +489,7 @@ struct DriveGatewayNode::Impl {
   dds::Reader<msg::OperatorCommand> op_reader;
   dds::Reader<msg::SupervisorState> sup_reader;
   CommandGuard guard;
-  LatencyHistogram hist;
+  LoopLatency latency;
   EventLog log{"drive-gateway"};
   canopen::DriveNetwork network;
   std::unique_ptr<canopen::CanTransport> port;
@@ -508,7 +506,7 @@ struct DriveGatewayNode::Impl {
   bool last_tripped = true, has_op = false, command_seen_for_cycle = false, supervisor_seen = false;
   std::uint64_t last_op_sequence = 0, rejected_operator = 0, late_cycles = 0, cycle = 0,
                 send_failures = 0;
-  long long publish_ns = 0, period_ns = 1000000, status_every = 100;
+  long long period_ns = 1000000, status_every = 100;
 };
 
 DriveGatewayNode::DriveGatewayNode(const model::Mechanism& m, const SimGatewayConfig& cfg,

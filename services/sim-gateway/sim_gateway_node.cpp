@@ -142,7 +142,7 @@ struct SimGatewayNode::Impl {
       js.torque()[i] = tau_applied(k);
       js.drive_state()[i] = driveState(k);
     }
-    publish_ns = monotonicNs();
+    latency.published(cycle, monotonicNs());
     js_writer.write(js);
     command_seen_for_cycle = false;
   }
@@ -159,10 +159,10 @@ struct SimGatewayNode::Impl {
     ds.rejected_commands(guard.rejected() + rejected_operator);
     ds.watchdog_trips(guard.trips());
     ds.cycles(cycle);
-    ds.latency_p50_us(hist.percentile(50));
-    ds.latency_p99_us(hist.percentile(99));
-    ds.latency_p999_us(hist.percentile(99.9));
-    ds.latency_max_us(hist.max());
+    ds.latency_p50_us(latency.histogram().percentile(50));
+    ds.latency_p99_us(latency.histogram().percentile(99));
+    ds.latency_p999_us(latency.histogram().percentile(99.9));
+    ds.latency_max_us(latency.histogram().max());
     ds.late_cycles(late_cycles);
     ds.message(reason);
     status_writer.write(ds);
@@ -180,10 +180,8 @@ struct SimGatewayNode::Impl {
                  static_cast<double>(cmd.stamp().cycle()));
         continue;
       }
-      if (cmd.stamp().cycle() == cycle && !command_seen_for_cycle) {
-        hist.add(static_cast<double>(monotonicNs() - publish_ns) / 1e3);
-        command_seen_for_cycle = true;
-      }
+      latency.received(cmd.stamp().cycle(), monotonicNs());
+      if (cmd.stamp().cycle() == cycle) command_seen_for_cycle = true;
       fresh = true;
     }
     return fresh;
@@ -328,7 +326,7 @@ struct SimGatewayNode::Impl {
   dds::Reader<msg::SupervisorState> sup_reader;
   sim::Plant plant;
   CommandGuard guard;
-  LatencyHistogram hist;
+  LoopLatency latency;
   EventLog log{"sim-gateway"};
   int n = 0;
   msg::JointState js;
@@ -344,7 +342,7 @@ struct SimGatewayNode::Impl {
   msg::Mode last_sup_mode = msg::MODE_INIT;
   const char* reason = "disabled";
   std::uint64_t last_op_sequence = 0, rejected_operator = 0, late_cycles = 0, cycle = 0;
-  long long publish_ns = 0, period_ns = 1000000, status_every = 100;
+  long long period_ns = 1000000, status_every = 100;
 };
 
 SimGatewayNode::SimGatewayNode(const model::Mechanism& m, const SimGatewayConfig& cfg,

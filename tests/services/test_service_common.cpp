@@ -202,4 +202,22 @@ TEST(LatencyHistogram, PercentilesMatchASortedSample) {
   EXPECT_EQ(empty.percentile(50), 0.0);
 }
 
+TEST(LoopLatency, CountsEachCycleOnceAndLateCommandsAtTheirRealLatency) {
+  LoopLatency l;
+  l.published(1, 1'000'000);
+  l.received(1, 1'300'000);  // 300 us
+  l.received(1, 1'400'000);  // a second command of cycle 1: not counted again
+  l.published(2, 2'000'000);
+  l.published(3, 3'000'000);
+  l.received(2, 3'200'000);  // cycle 2 answered after cycle 3 began: 1 200 us
+  l.received(3, 3'100'000);  // 100 us
+  l.received(7, 3'500'000);  // never published: ignored
+  EXPECT_EQ(l.histogram().count(), 3u);
+  EXPECT_DOUBLE_EQ(l.histogram().max(), 1200.0);
+  EXPECT_DOUBLE_EQ(l.histogram().percentile(50), 301.0);
+  for (std::uint64_t c = 4; c < 4 + LoopLatency::kWindow; ++c) l.published(c, 4'000'000);
+  l.received(3, 9'000'000);  // the slot was reused: too old to count
+  EXPECT_EQ(l.histogram().count(), 3u);
+}
+
 }  // namespace
