@@ -450,6 +450,39 @@ TEST(DriveNetwork, RebootedDriveIsReconfiguredAfterReset) {
   EXPECT_EQ(r.emulator->node(0).dictionary().raw(0x1A00, 0), 3U);
 }
 
+// A boot-up frame from a drive that did not reboot (garbage, a confused node) must not leave it
+// enabled with its last torque: the gateway keeps sending it "disable voltage" and zero torque.
+TEST(DriveNetwork, ASpuriousBootUpFrameDisablesTheDriveItNames) {
+  CanRig r;
+  r.boot();
+  const double tau[3] = {0.4, 0.4, 0.4};
+  r.cycles(20, DriveTarget::kEnabled, tau);
+  ASSERT_EQ(r.driveState(0), S::kOperationEnabled);
+  ASSERT_NE(r.emulator->node(0).dictionary().signedValue(0x6071, 0), 0);
+  r.net->onFrame(encodeHeartbeat(1, NmtState::kBootUp), r.t, r.master_out);  // master only
+  EXPECT_EQ(r.net->report(0).health, DriveHealth::kRebooted);
+  r.cycles(3, DriveTarget::kEnabled, tau);
+  EXPECT_EQ(r.emulator->node(0).nmtState(), NmtState::kOperational) << "it never rebooted";
+  EXPECT_EQ(r.driveState(0), S::kSwitchOnDisabled);
+  EXPECT_EQ(r.emulator->node(0).dictionary().signedValue(0x6071, 0), 0);
+  EXPECT_EQ(r.driveState(1), S::kOperationEnabled) << "the others run on";
+}
+
+// 6007h: the gateway makes every drive fault by itself when it loses the gateway, whatever the
+// drive's own default (often 0, no action).
+TEST(DriveNetwork, DrivesFaultByThemselvesWhenTheGatewayGoesSilent) {
+  CanRig r;
+  for (int k = 0; k < 3; ++k) r.emulator->node(k).dictionary().setSigned(0x6007, 0, 0);
+  r.boot();
+  for (int k = 0; k < 3; ++k) EXPECT_EQ(r.emulator->node(k).dictionary().signedValue(0x6007, 0), 1);
+  const double tau[3] = {0.4, 0.4, 0.4};
+  r.cycles(20, DriveTarget::kEnabled, tau);
+  ASSERT_EQ(r.driveState(0), S::kOperationEnabled);
+  r.master_alive = false;  // the gateway hangs: no SYNC, no RPDO, no heartbeat
+  r.idle(400 * kMs);       // beyond the 250 ms consumer time
+  for (int k = 0; k < 3; ++k) EXPECT_EQ(r.driveState(k), S::kFault) << "drive " << k;
+}
+
 TEST(DriveNetwork, GatewayRestartFindsDrivesInAnyStateAndMakesThemSafe) {
   for (const std::int64_t outage_ms : {5, 400}) {
     CanRig r;

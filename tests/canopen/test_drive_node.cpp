@@ -187,6 +187,32 @@ TEST_F(NodeFixture, HeartbeatProducerAndASilentMaster) {
   EXPECT_EQ(getU16(&sdo(sdoUploadInitiate(2, 0x603F, 0)).data[4]), 0x8130);
 }
 
+// What a silent master does to the drive follows 6007h: 0 nothing but the EMCY, 3 quick stop.
+TEST(DriveNode, ASilentMasterIsHandledAsTheAbortConnectionOptionSays) {
+  struct Fresh : NodeFixture {
+    void TestBody() override {}
+  };
+  for (const std::int16_t option : {0, 2, 3}) {
+    Fresh f;
+    ASSERT_EQ(f.write(0x6007, 0, static_cast<std::uint16_t>(option), 2), 0U);
+    ASSERT_EQ(f.write(0x1016, 1, (127U << 16) | 200U, 4), 0U);
+    f.node.onFrame(encodeNmt(NmtCommand::kStart, 2), 0, f.out);
+    for (std::uint16_t cw : {0x06, 0x07, 0x0F}) f.write(0x6040, 0, cw, 2);
+    ASSERT_EQ(f.node.state(), Cia402State::kOperationEnabled);
+    f.node.onFrame(encodeHeartbeat(127, NmtState::kOperational), 100'000'000, f.out);
+    f.out.frames.clear();
+    f.node.poll(301'000'000, f.out);
+    bool emcy = false;
+    for (const Frame& fr : f.out.frames)
+      emcy = emcy || (fr.id == 0x082 && getU16(&fr.data[0]) == 0x8130);
+    EXPECT_TRUE(emcy) << "option " << option;
+    const Cia402State want = option == 0   ? Cia402State::kOperationEnabled
+                             : option == 2 ? Cia402State::kSwitchOnDisabled
+                                           : Cia402State::kQuickStopActive;
+    EXPECT_EQ(f.node.state(), want) << "option " << option;
+  }
+}
+
 TEST_F(NodeFixture, FaultResetSendsTheErrorResetEmcy) {
   node.injectFault(0x2310, t, out);
   node.poll(t, out);

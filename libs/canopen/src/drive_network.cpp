@@ -143,6 +143,10 @@ std::vector<DriveNetwork::Step> DriveNetwork::buildScript(const DriveConfig& d) 
   }
   down(od::kModesOfOperation, 0, static_cast<std::uint8_t>(kModeCyclicSynchronousTorque), 1);
   down(od::kQuickStopOption, 0, static_cast<std::uint16_t>(cfg_.quick_stop_option), 2);
+  // 6007h = 1: a drive that loses the gateway (its 1016h consumer times out, or NMT takes it out
+  // of operational) goes to fault by itself and stays there until a reset. Its default is
+  // often 0, no action: a hung gateway would leave the last torque applied.
+  down(od::kAbortConnectionOption, 0, 1, 2);
   up(od::kMotorRatedTorque, 0, Step::kRatedTorque);
   const double max_pm =
       std::nearbyint(1000.0 * d.torque_limit / (d.scaling.gear_ratio * d.scaling.rated_torque));
@@ -397,6 +401,10 @@ void DriveNetwork::onFrame(const Frame& f, std::int64_t now_ns, FrameSink& out) 
       const HeartbeatEvent ev = d.hb.onHeartbeat(st, now_ns);
       d.rep.nmt = st;
       if (st == NmtState::kBootUp && !d.script_running && (d.configured || d.operational)) {
+        // A real reboot leaves the drive pre-operational and switched off. A boot-up frame that
+        // was not one (garbage, another node) must not leave an enabled drive with its last
+        // torque: beginCycle() goes on sending this drive controlword "disable voltage" with
+        // zero torque, which an operational drive obeys and a pre-operational one ignores.
         d.reboot_latched = true;
         d.configured = false;
         d.operational = false;
@@ -484,7 +492,17 @@ void DriveNetwork::beginCycle(const double* torque, std::int64_t now_ns, FrameSi
   for (std::size_t k = 0; k < drives_.size(); ++k) {
     Drive& d = drives_[k];
     d.fb.fresh = false;
-    if (!d.operational || bus_latched_) continue;
+    if (bus_latched_) continue;
+    if (!d.operational) {
+      if (d.reboot_latched) {  // see the boot-up case in onFrame()
+        const std::uint32_t off[2] = {controlword::kDisableVoltage, 0};
+        Frame f;
+        f.id = rpdoCobId(1, d.cfg.node_id);
+        packPdo(rpdo, off, f);
+        out.push(f);
+      }
+      continue;
+    }
     const std::uint16_t cw = d.seq.update(d.fb.statusword, now_ns);
     std::int16_t pm = 0;
     if (d.seq.target() == DriveTarget::kEnabled && d.rep.health == DriveHealth::kOk &&

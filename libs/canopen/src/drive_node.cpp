@@ -405,12 +405,18 @@ void Cia402DriveNode::poll(std::int64_t now_ns, FrameSink& out) {
     next_heartbeat_ = now_ns + static_cast<std::int64_t>(period_ms) * 1'000'000;
   }
   if (master_hb_.poll(now_ns) == HeartbeatEvent::kTimeout) {
-    // The master went silent (CiA 301 heartbeat error): EMCY, and the drive stops by itself.
-    if (fsm_.powerStageOn()) {
+    // The master went silent (CiA 301 heartbeat error): EMCY, and the drive reacts as its
+    // 6007h abort connection option says (1 fault, 2 disable voltage, 3 quick stop, 0 none).
+    const auto option = od_.signedValue(od::kAbortConnectionOption, 0);
+    if (fsm_.powerStageOn() && option == 1) {
       faultNow(emcy_code::kHeartbeatError, errorRegisterFor(emcy_code::kHeartbeatError), now_ns,
                out);
     } else {
       sendEmcy(emcy_code::kHeartbeatError, out);
+      if (fsm_.powerStageOn() && option == 2)
+        applyControlword(controlword::kDisableVoltage, now_ns, out);
+      if (fsm_.powerStageOn() && option == 3)
+        applyControlword(controlword::kQuickStop, now_ns, out);
     }
   }
   Frame abort;
