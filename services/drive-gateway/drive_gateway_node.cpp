@@ -68,6 +68,8 @@ const char* eventText(canopen::NetworkEvent::Kind k) {
       return "drive in fault (drive, error code)";
     case E::kBusState:
       return "CAN bus state (-, 0 active 1 warning 2 passive 3 bus-off)";
+    case E::kTransportFailed:
+      return "CAN transport cannot send: every drive unreachable (-, failed cycles)";
     case E::kUnknownFrame:
       return "unknown frame";
   }
@@ -133,7 +135,23 @@ struct DriveGatewayNode::Impl {
   void flush() {
     canopen::Frame f;
     while (out.pop(f)) {
-      if (port->send(f) != canopen::IoStatus::kOk) ++send_failures;
+      const canopen::IoStatus st = port->send(f);
+      if (st != canopen::IoStatus::kOk) {
+        ++send_failures;
+        send_failed_this_cycle = true;
+        if (st == canopen::IoStatus::kClosed) transport_closed = true;
+      }
+    }
+  }
+
+  // Once per cycle: a closed transport, or sends failing kTransportCycles cycles in a row (a
+  // lost RPDO leaves the drive on its previous torque), latch every drive unreachable.
+  void checkTransport() {
+    failed_cycles = send_failed_this_cycle ? failed_cycles + 1 : 0;
+    send_failed_this_cycle = false;
+    if (transport_closed || failed_cycles >= kTransportCycles) {
+      network.onTransportFailure(failed_cycles);
+      transport_closed = false;
     }
   }
 
@@ -142,6 +160,7 @@ struct DriveGatewayNode::Impl {
     for (int i = 0; i < 1024; ++i) {
       const canopen::IoStatus st = port->receive(f);
       if (st == canopen::IoStatus::kMalformed) continue;
+      if (st == canopen::IoStatus::kClosed) transport_closed = true;
       if (st != canopen::IoStatus::kOk) break;
       network.onFrame(f, monotonicNs(), out);
     }
@@ -432,6 +451,7 @@ struct DriveGatewayNode::Impl {
         lockstep ? can.tpdo_timeout_ns : std::min<long long>(can.tpdo_timeout_ns, period_ns / 2);
     serviceFor(window, [&] { return network.cycleComplete(); });
     network.endCycle(monotonicNs());
+    checkTransport();
     handleEvents();
   }
 
@@ -506,6 +526,9 @@ struct DriveGatewayNode::Impl {
   bool last_tripped = true, has_op = false, command_seen_for_cycle = false, supervisor_seen = false;
   std::uint64_t last_op_sequence = 0, rejected_operator = 0, late_cycles = 0, cycle = 0,
                 send_failures = 0;
+  static constexpr std::uint32_t kTransportCycles = 3;
+  std::uint32_t failed_cycles = 0;
+  bool send_failed_this_cycle = false, transport_closed = false;
   long long period_ns = 1000000, status_every = 100;
 };
 

@@ -82,6 +82,8 @@ class Emulator {
   }
   const std::string& bus() const { return bus_; }
   std::string log() const { return child_.log(); }
+  /// SIGTERM, and wait: the bus goes away.
+  int stop() { return child_.stop(); }
 
  private:
   std::string bus_, control_;
@@ -147,38 +149,6 @@ inline pid_t childRunning(const std::string& binary) {
     if (argv0 == binary) return static_cast<pid_t>(std::stoi(name));
   }
   return -1;
-}
-
-/// After a kill -9: the Fast DDS data-sharing segments the killed process left in /dev/shm
-/// (/dev/shm/fast_datasharing_<guid prefix>_<entity>, bytes 4-5 of the prefix = low 16 bits of
-/// its pid), unless a live process maps them. A later process with the same pid would find
-/// them stale (pkm launch does the same cleanup).
-inline void removeDataSharingSegments(pid_t killed) {
-  namespace fs = std::filesystem;
-  std::error_code ec;
-  std::vector<std::string> candidates;
-  const std::string tag = "fast_datasharing_";
-  for (const auto& e : fs::directory_iterator("/dev/shm", ec)) {
-    const std::string name = e.path().filename().string();
-    unsigned b[6] = {};
-    if (name.rfind(tag, 0) != 0 || std::sscanf(name.c_str() + tag.size(), "%2x.%2x.%2x.%2x.%2x.%2x",
-                                               &b[0], &b[1], &b[2], &b[3], &b[4], &b[5]) != 6) {
-      continue;
-    }
-    if ((b[4] | (b[5] << 8)) == (static_cast<unsigned>(killed) & 0xFFFFU))
-      candidates.push_back(name);
-  }
-  std::set<std::string> mapped;
-  for (const auto& proc : fs::directory_iterator("/proc", ec)) {
-    std::ifstream maps(proc.path() / "maps");
-    for (std::string line; std::getline(maps, line);) {
-      const auto at = line.find("/dev/shm/" + tag);
-      if (at != std::string::npos) mapped.insert(line.substr(at + 9));
-    }
-  }
-  for (const auto& name : candidates) {
-    if (!mapped.contains(name)) fs::remove(fs::path("/dev/shm") / name, ec);
-  }
 }
 
 inline bool allStates(const msg::JointState& js, msg::DriveState s) {

@@ -154,6 +154,38 @@ TEST_F(DriveProcesses, WatchdogQuickStopsAndCommandsResume) {
       << logs();
 }
 
+// The bus goes away under a running gateway (the emulator, which is the unix stand-in's hub,
+// exits): sends fail and the socket closes; every drive is reported unreachable (0x8100),
+// nothing crashes, and the gateway keeps publishing.
+TEST_F(DriveProcesses, ALostTransportIsReportedAndEndsInASafeState) {
+  startGateway();
+  ASSERT_TRUE(loop.until([](const auto& js) { return allStates(js, msg::DRIVE_DISABLED); }, 20s))
+      << logs();
+  stack.operatorCommand(msg::OPERATOR_ENABLE);
+  ASSERT_TRUE(loop.until([](const auto& js) { return allStates(js, msg::DRIVE_ENABLED); }, 10s))
+      << logs();
+  emulator.stop();
+  ASSERT_TRUE(loop.until([](const auto& js) { return allStates(js, msg::DRIVE_FAULT); }, 10s))
+      << logs();
+  ASSERT_TRUE(statusWhere([](const auto& s) {
+    return s.fault_code().size() == 3 && s.fault_code()[0] == 0x00058100U &&
+           s.fault_code()[2] == 0x00058100U;
+  })) << logs();
+  // The event log is written by its own thread: wait for the line while the cycles go on.
+  EXPECT_TRUE(loop.until(
+      [&](const auto&) {
+        return stack.logs().find("CAN transport cannot send") != std::string::npos;
+      },
+      10s))
+      << logs();
+  // Still alive and cycling (lock-step: its timeout paces it), and a reset does not bring
+  // back drives it cannot reach.
+  stack.operatorCommand(msg::OPERATOR_RESET);
+  EXPECT_TRUE(loop.until([](const auto& js) { return allStates(js, msg::DRIVE_FAULT); }, 5s))
+      << logs();
+  EXPECT_EQ(stack.stop("gateway"), 0) << logs();
+}
+
 TEST_F(DriveProcesses, GatewayRestartFindsTheDrivesAndMakesThemSafe) {
   startGateway();
   ASSERT_TRUE(loop.until([](const auto& js) { return allStates(js, msg::DRIVE_DISABLED); }, 20s))
@@ -164,7 +196,7 @@ TEST_F(DriveProcesses, GatewayRestartFindsTheDrivesAndMakesThemSafe) {
       << logs();
   const pid_t gateway = childRunning(PKM_SIM_GATEWAY);
   stack.kill9("gateway");
-  if (gateway > 0) removeDataSharingSegments(gateway);
+  if (gateway > 0) dds::removeDataSharingSegments({gateway});
   // The drives notice the silent master (250 ms) and stop by themselves.
   usleep(400000);  // letting the drives' heartbeat consumer time out, not synchronising
   const std::string orphaned = emulator.command("status");

@@ -453,7 +453,9 @@ void DriveNetwork::updateHealth(Drive& d) {
   DriveReport& r = d.rep;
   if (bus_latched_) {
     r.health = DriveHealth::kBusOff;
-    r.fault_code = faultCode(FaultSource::kBus, emcy_code::kRecoveredFromBusOff);
+    r.fault_code =
+        faultCode(FaultSource::kBus,
+                  transport_latched_ ? std::uint16_t{0x8100} : emcy_code::kRecoveredFromBusOff);
   } else if (d.script_running) {
     r.health = DriveHealth::kBooting;
     r.fault_code = 0;
@@ -564,7 +566,16 @@ void DriveNetwork::endCycle(std::int64_t now_ns) {
   }
 }
 
+void DriveNetwork::onTransportFailure(std::uint32_t failed_cycles) {
+  if (transport_latched_) return;
+  transport_latched_ = true;
+  bus_latched_ = true;
+  event(NetworkEvent::kTransportFailed, -1, failed_cycles);
+  for (Drive& d : drives_) updateHealth(d);
+}
+
 void DriveNetwork::reset(std::int64_t now_ns, FrameSink& out) {
+  transport_latched_ = false;
   if (bus_.state() != BusState::kBusOff) bus_latched_ = false;
   for (Drive& d : drives_) {
     d.emcy_latched = false;

@@ -90,7 +90,7 @@ enum class FaultSource : std::uint8_t {
   kHeartbeat = 2,  ///< 0x8130
   kPdo = 3,        ///< 0x8250 (no TPDO) / 0x8210 (length)
   kStateMachine = 4,
-  kBus = 5,     ///< 0x8140 bus-off
+  kBus = 5,     ///< 0x8140 bus-off, 0x8100 transport failure (nothing can be sent)
   kConfig = 6,  ///< SDO abort code in the message
 };
 
@@ -134,8 +134,9 @@ struct NetworkEvent {
     kPdoMissing,
     kPdoMalformed,
     kRefused,
-    kDriveFault,  ///< statusword shows fault
-    kBusState,    ///< value: BusState
+    kDriveFault,       ///< statusword shows fault
+    kBusState,         ///< value: BusState
+    kTransportFailed,  ///< frames cannot be sent (value: consecutive failed cycles)
     kUnknownFrame,
   } kind = kBooted;
   int drive = -1;
@@ -170,6 +171,12 @@ class DriveNetwork {
   void start(std::int64_t now_ns, FrameSink& out);
   /// Every drive finished its script (successfully or not).
   bool booted() const;
+  /// The transport cannot send (a closed socket, a queue full cycle after cycle): like bus-off,
+  /// no drive can be reached, so every drive reports kBusOff (code 0x8100) and nothing more is
+  /// sent; the drives stop by themselves (6007h). reset() clears it; it latches again if the
+  /// transport still fails.
+  void onTransportFailure(std::uint32_t failed_cycles);
+  bool transportFailed() const { return transport_latched_; }
   void onFrame(const Frame& f, std::int64_t now_ns, FrameSink& out);
   /// SDO scripts and timeouts, heartbeats (consumed and produced). Call often (>= 1 kHz is
   /// not needed; every few ms is enough).
@@ -262,6 +269,7 @@ class DriveNetwork {
   std::array<int, 128> node_to_drive_{};
   BusMonitor bus_;
   bool bus_latched_ = false;
+  bool transport_latched_ = false;
   bool started_ = false;
   std::int64_t next_master_heartbeat_ = 0;
   std::uint64_t cycles_ = 0, unknown_frames_ = 0, lost_events_ = 0;
