@@ -9,6 +9,7 @@
 
 #include "event_log.hpp"
 #include "gateway_safety.hpp"
+#include "operator_gate.hpp"
 #include "pkm/canopen/drive_network.hpp"
 #include "pkm/dds/endpoint.hpp"
 
@@ -223,8 +224,7 @@ struct DriveGatewayNode::Impl {
 
   // ---- state -------------------------------------------------------------------------------
   bool driveFaulted(int k) const {
-    return op_faulted[static_cast<std::size_t>(k)] ||
-           network.report(k).health != canopen::DriveHealth::kOk;
+    return gate.faulted(k) || network.report(k).health != canopen::DriveHealth::kOk;
   }
 
   msg::DriveState driveState(int k) const {
@@ -238,13 +238,14 @@ struct DriveGatewayNode::Impl {
       case canopen::Cia402State::kFaultReactionActive:
         return msg::DRIVE_FAULT;
       default:
-        return enabled && !estop && guard.tripped() ? msg::DRIVE_QUICK_STOP : msg::DRIVE_DISABLED;
+        return gate.enabled() && !gate.estop() && guard.tripped() ? msg::DRIVE_QUICK_STOP
+                                                                  : msg::DRIVE_DISABLED;
     }
   }
 
   std::uint32_t faultCode(int k) const {
     if (network.report(k).fault_code != 0) return network.report(k).fault_code;
-    return op_faulted[static_cast<std::size_t>(k)] ? 0x5400U : 0U;
+    return gate.faulted(k) ? 0x5400U : 0U;
   }
 
   long long stampTime() const {
@@ -281,8 +282,8 @@ struct DriveGatewayNode::Impl {
       if (!driveFaulted(k)) continue;
       const canopen::DriveReport& r = network.report(k);
       const canopen::DriveConfig& d = network.config().drives[static_cast<std::size_t>(k)];
-      const char* what = op_faulted[static_cast<std::size_t>(k)] ? "marked faulted by the operator"
-                                                                 : canopen::toString(r.health);
+      const char* what =
+          gate.faulted(k) ? "marked faulted by the operator" : canopen::toString(r.health);
       int c = 0;
       if (r.health == canopen::DriveHealth::kFault) {
         c = std::snprintf(
@@ -305,6 +306,9 @@ struct DriveGatewayNode::Impl {
     if (w == 0 && network.busState() != canopen::BusState::kErrorActive) {
       w = std::snprintf(buf, sizeof buf, "CAN %s", canopen::toString(network.busState()));
     }
+    if (w == 0 && (gate.estop() || !gate.enabled())) {
+      w = std::snprintf(buf, sizeof buf, "%s", gate.reason());  // why nothing runs
+    }
     buf[std::min(w, 127)] = '\0';                  // string<128>
     ds.message() = static_cast<const char*>(buf);  // fixed_string<128>: no allocation
   }
@@ -316,8 +320,8 @@ struct DriveGatewayNode::Impl {
       ds.state()[static_cast<std::size_t>(k)] = driveState(k);
       ds.fault_code()[static_cast<std::size_t>(k)] = faultCode(k);
     }
-    ds.watchdog_tripped(enabled && guard.tripped());
-    ds.rejected_commands(guard.rejected() + rejected_operator);
+    ds.watchdog_tripped(gate.enabled() && guard.tripped());
+    ds.rejected_commands(guard.rejected() + gate.rejected());
     ds.watchdog_trips(guard.trips());
     ds.cycles(cycle);
     ds.latency_p50_us(latency.histogram().percentile(50));
@@ -350,72 +354,32 @@ struct DriveGatewayNode::Impl {
 
   void pollOperator() {
     while (op_reader.take(op)) {
-      if (static_cast<std::uint32_t>(op.action()) >
-          static_cast<std::uint32_t>(msg::OPERATOR_CLEAR_FAULTED)) {
+      const OperatorGate::Outcome o = gate.onOperator(op);
+      if (o == OperatorGate::Outcome::kRejected) {
         op_reader.countRejected();
-        ++rejected_operator;
         continue;
       }
-      if (has_op && op.sequence_number() == last_op_sequence) continue;
-      has_op = true;
-      last_op_sequence = op.sequence_number();
-      switch (op.action()) {
-        case msg::OPERATOR_ENABLE:
-          if (!estop) enabled = true;
-          break;
-        case msg::OPERATOR_DISABLE:
-          enabled = false;
-          break;
-        case msg::OPERATOR_ESTOP:
-          estop = true;
-          enabled = false;
-          break;
-        case msg::OPERATOR_RESET:
-          estop = false;
-          guard.resetWatchdog();
-          network.reset(monotonicNs(), out);  // fault reset edges, reconfiguration
-          flush();
-          break;
-        case msg::OPERATOR_MARK_FAULTED:
-        case msg::OPERATOR_CLEAR_FAULTED: {
-          bool found = false;
-          for (int k = 0; k < n; ++k) {
-            if (guard.limits().joint[static_cast<std::size_t>(k)] == op.joint()) {
-              op_faulted[static_cast<std::size_t>(k)] = op.action() == msg::OPERATOR_MARK_FAULTED;
-              found = true;
-            }
-          }
-          if (!found) {
-            op_reader.countRejected();
-            ++rejected_operator;
-          }
-          break;
-        }
-        default:
-          break;
+      if (o == OperatorGate::Outcome::kRepeat) continue;
+      if (o == OperatorGate::Outcome::kReset) {
+        guard.resetWatchdog();
+        network.reset(monotonicNs(), out);  // fault reset edges, reconfiguration
+        flush();
       }
       status_due = true;
     }
   }
 
   void pollSupervisor() {
-    const bool sup_alive = sup_reader.status().alive_peers.load() > 0;
-    if (sup_alive) supervisor_seen = true;
-    if (supervisor_seen && !sup_alive && !estop) {
-      estop = true;
-      enabled = false;
+    if (gate.onSupervisorAlive(sup_reader.status().alive_peers.load() > 0)) {
       status_due = true;
       log.push(Level::kError, "supervisor lost (liveliness): drives quick-stopped", cycle);
     }
     while (sup_reader.take(sup)) {
-      if (static_cast<std::uint32_t>(sup.mode()) > static_cast<std::uint32_t>(msg::MODE_FAULT)) {
+      const OperatorGate::Outcome o = gate.onSupervisorState(sup);
+      if (o == OperatorGate::Outcome::kRejected) {
         sup_reader.countRejected();
-        continue;
-      }
-      if (sup.mode() == msg::MODE_ESTOP || sup.mode() == msg::MODE_FAULT) {
-        if (!estop) status_due = true;
-        estop = true;
-        enabled = false;
+      } else if (o == OperatorGate::Outcome::kApplied) {
+        status_due = true;
       }
     }
   }
@@ -425,8 +389,8 @@ struct DriveGatewayNode::Impl {
   canopen::DriveTarget targetFor(int k, bool tripped) const {
     using T = canopen::DriveTarget;
     if (driveFaulted(k)) return T::kDisabled;
-    if (estop) return T::kQuickStop;
-    if (!enabled) return T::kDisabled;
+    if (gate.estop()) return T::kQuickStop;
+    if (!gate.enabled()) return T::kDisabled;
     if (tripped) {
       const canopen::Cia402State s = network.report(k).state;
       return s == canopen::Cia402State::kOperationEnabled ||
@@ -440,7 +404,7 @@ struct DriveGatewayNode::Impl {
   // Sends the cycle (RPDOs + SYNC), waits for the TPDOs, publishes the next joint_state.
   void exchange(bool tripped) {
     const long long now = monotonicNs();
-    const bool run = enabled && !estop && !tripped;
+    const bool run = gate.enabled() && !gate.estop() && !tripped;
     for (int k = 0; k < n; ++k) {
       network.setTarget(k, targetFor(k, tripped), now);
       tau_cmd(k) = run && !driveFaulted(k) ? tau_next(k) : 0.0;
@@ -460,7 +424,7 @@ struct DriveGatewayNode::Impl {
     if (!fresh) ++late_cycles;
     if (tripped != last_tripped) {
       status_due = true;
-      if (tripped && enabled) log.push(Level::kWarn, "watchdog: quick stop", cycle);
+      if (tripped && gate.enabled()) log.push(Level::kWarn, "watchdog: quick stop", cycle);
       last_tripped = tripped;
     }
     exchange(tripped);
@@ -481,7 +445,7 @@ struct DriveGatewayNode::Impl {
 
   // On the way out: disable every drive (disable voltage actuated at SYNC), then stop PDOs.
   void shutdown() {
-    enabled = false;
+    gate.shutDown();
     for (int i = 0; i < 3; ++i) {
       const long long now = monotonicNs();
       for (int k = 0; k < n; ++k) {
@@ -521,11 +485,10 @@ struct DriveGatewayNode::Impl {
   msg::OperatorCommand op;
   msg::SupervisorState sup;
   kin::ActuatorVector tau_next, tau_cmd, qa, qa_prev;
-  std::array<bool, kin::kMaxJoints> op_faulted{};
-  bool enabled = false, estop = false, status_due = true, last_faults = false;
-  bool last_tripped = true, has_op = false, command_seen_for_cycle = false, supervisor_seen = false;
-  std::uint64_t last_op_sequence = 0, rejected_operator = 0, late_cycles = 0, cycle = 0,
-                send_failures = 0;
+  OperatorGate gate{guard.limits().num_drives, guard.limits().joint};
+  bool status_due = true, last_faults = false;
+  bool last_tripped = true, command_seen_for_cycle = false;
+  std::uint64_t late_cycles = 0, cycle = 0, send_failures = 0;
   static constexpr std::uint32_t kTransportCycles = 3;
   std::uint32_t failed_cycles = 0;
   bool send_failed_this_cycle = false, transport_closed = false;

@@ -6,6 +6,7 @@
 #include <spdlog/spdlog.h>
 
 #include "event_log.hpp"
+#include "operator_gate.hpp"
 #include "pkm/dds/endpoint.hpp"
 #include "pkm/model/yaml_field.hpp"
 
@@ -121,9 +122,8 @@ struct SimGatewayNode::Impl {
   }
 
   msg::DriveState driveState(int k) const {
-    if (faulted[static_cast<std::size_t>(k)] || plant_fault) return msg::DRIVE_FAULT;
-    if (estop) return msg::DRIVE_DISABLED;
-    if (!enabled) return msg::DRIVE_DISABLED;
+    if (gate.faulted(k) || plant_fault) return msg::DRIVE_FAULT;
+    if (gate.estop() || !gate.enabled()) return msg::DRIVE_DISABLED;
     if (guard.tripped()) return msg::DRIVE_QUICK_STOP;
     return msg::DRIVE_ENABLED;
   }
@@ -153,10 +153,10 @@ struct SimGatewayNode::Impl {
     for (int k = 0; k < n; ++k) {
       ds.state()[static_cast<std::size_t>(k)] = driveState(k);
       ds.fault_code()[static_cast<std::size_t>(k)] =
-          faulted[static_cast<std::size_t>(k)] ? 0x5400u : (plant_fault ? 0x6100u : 0u);
+          gate.faulted(k) ? 0x5400u : (plant_fault ? 0x6100u : 0u);
     }
-    ds.watchdog_tripped(enabled && guard.tripped());
-    ds.rejected_commands(guard.rejected() + rejected_operator);
+    ds.watchdog_tripped(gate.enabled() && guard.tripped());
+    ds.rejected_commands(guard.rejected() + gate.rejected());
     ds.watchdog_trips(guard.trips());
     ds.cycles(cycle);
     ds.latency_p50_us(latency.histogram().percentile(50));
@@ -189,86 +189,34 @@ struct SimGatewayNode::Impl {
 
   void pollOperator() {
     while (op_reader.take(op)) {
-      if (static_cast<std::uint32_t>(op.action()) >
-          static_cast<std::uint32_t>(msg::OPERATOR_CLEAR_FAULTED)) {  // out-of-range enum
+      const OperatorGate::Outcome o = gate.onOperator(op);
+      if (o == OperatorGate::Outcome::kRejected) {
         op_reader.countRejected();
-        ++rejected_operator;
         continue;
       }
-      if (has_op && op.sequence_number() == last_op_sequence) continue;  // a repeat
-      has_op = true;
-      last_op_sequence = op.sequence_number();
-      switch (op.action()) {
-        case msg::OPERATOR_ENABLE:
-          if (!estop) {
-            enabled = true;
-            reason = "enabled by the operator";
-          }
-          break;
-        case msg::OPERATOR_DISABLE:
-          enabled = false;
-          break;
-        case msg::OPERATOR_ESTOP:
-          estop = true;
-          enabled = false;
-          reason = "operator emergency stop";
-          break;
-        case msg::OPERATOR_RESET:
-          estop = false;
-          plant_fault = false;
-          guard.resetWatchdog();
-          reason = "reset by the operator";
-          break;
-        case msg::OPERATOR_MARK_FAULTED:
-        case msg::OPERATOR_CLEAR_FAULTED: {
-          bool found = false;
-          for (int k = 0; k < n; ++k) {
-            if (guard.limits().joint[static_cast<std::size_t>(k)] == op.joint()) {
-              faulted[static_cast<std::size_t>(k)] = op.action() == msg::OPERATOR_MARK_FAULTED;
-              found = true;
-            }
-          }
-          if (!found) {
-            op_reader.countRejected();
-            ++rejected_operator;
-          }
-          break;
-        }
-        default:
-          break;
+      if (o == OperatorGate::Outcome::kRepeat) continue;
+      if (o == OperatorGate::Outcome::kReset) {
+        plant_fault = false;
+        guard.resetWatchdog();
       }
+      reason = gate.reason();
       status_due = true;
     }
   }
 
   void pollSupervisor() {
-    // A supervisor that was there and is gone (liveliness lost): stop, whatever else happens.
-    const bool sup_alive = sup_reader.status().alive_peers.load() > 0;
-    if (sup_alive) supervisor_seen = true;
-    if (supervisor_seen && !sup_alive && !estop) {
-      estop = true;
-      enabled = false;
+    if (gate.onSupervisorAlive(sup_reader.status().alive_peers.load() > 0)) {
+      reason = gate.reason();
       status_due = true;
-      reason = "supervisor lost (liveliness): drives disabled";
       log.push(Level::kError, reason, cycle);
     }
     while (sup_reader.take(sup)) {
-      if (static_cast<std::uint32_t>(sup.mode()) > static_cast<std::uint32_t>(msg::MODE_FAULT)) {
+      const OperatorGate::Outcome o = gate.onSupervisorState(sup);
+      if (o == OperatorGate::Outcome::kRejected) {
         sup_reader.countRejected();
-        continue;
-      }
-      // Latch on the supervisor's transition into ESTOP/FAULT only: a heartbeat of an ESTOP
-      // that an operator reset has since cleared must not re-latch it.
-      const bool stop_mode = sup.mode() == msg::MODE_ESTOP || sup.mode() == msg::MODE_FAULT;
-      const bool was_stop = last_sup_mode == msg::MODE_ESTOP || last_sup_mode == msg::MODE_FAULT;
-      last_sup_mode = sup.mode();
-      if (stop_mode && !was_stop) {
-        if (!estop) {
-          status_due = true;
-          reason = "supervisor mode ESTOP/FAULT: drives disabled";
-        }
-        estop = true;
-        enabled = false;
+      } else if (o == OperatorGate::Outcome::kApplied) {
+        reason = gate.reason();
+        status_due = true;
       }
     }
   }
@@ -280,13 +228,13 @@ struct SimGatewayNode::Impl {
     // The command from cycle k is applied from cycle k+1 on. The plant has already been
     // stepped over cycle k (stepPlant(), right after the last publish); latch the new command
     // (or zero) for the next period.
-    const bool run = enabled && !estop && !plant_fault && !tripped;
+    const bool run = gate.enabled() && !gate.estop() && !plant_fault && !tripped;
     for (int k = 0; k < n; ++k) {
-      tau_applied(k) = (run && !faulted[static_cast<std::size_t>(k)]) ? tau_next(k) : 0.0;
+      tau_applied(k) = (run && !gate.faulted(k)) ? tau_next(k) : 0.0;
     }
     if (tripped != last_tripped) {
       status_due = true;
-      if (tripped && enabled) {
+      if (tripped && gate.enabled()) {
         reason = "watchdog: no valid command, zero torque";
         log.push(Level::kWarn, reason, cycle);
       }
@@ -335,13 +283,11 @@ struct SimGatewayNode::Impl {
   msg::OperatorCommand op;
   msg::SupervisorState sup;
   kin::ActuatorVector tau_applied, tau_next, qa, qa_prev;
-  std::array<bool, kin::kMaxJoints> faulted{};
-  bool enabled = false, estop = false, plant_fault = false, status_due = true;
-  bool last_tripped = true, has_op = false, command_seen_for_cycle = false;
-  bool supervisor_seen = false;
-  msg::Mode last_sup_mode = msg::MODE_INIT;
+  OperatorGate gate{guard.limits().num_drives, guard.limits().joint};
+  bool plant_fault = false, status_due = true;
+  bool last_tripped = true, command_seen_for_cycle = false;
   const char* reason = "disabled";
-  std::uint64_t last_op_sequence = 0, rejected_operator = 0, late_cycles = 0, cycle = 0;
+  std::uint64_t late_cycles = 0, cycle = 0;
   long long period_ns = 1000000, status_every = 100;
 };
 

@@ -16,6 +16,7 @@
 #include <gtest/gtest.h>
 
 #include "gateway_safety.hpp"
+#include "operator_gate.hpp"
 #include "service_main.hpp"
 
 namespace {
@@ -218,6 +219,84 @@ TEST(LoopLatency, CountsEachCycleOnceAndLateCommandsAtTheirRealLatency) {
   for (std::uint64_t c = 4; c < 4 + LoopLatency::kWindow; ++c) l.published(c, 4'000'000);
   l.received(3, 9'000'000);  // the slot was reused: too old to count
   EXPECT_EQ(l.histogram().count(), 3u);
+}
+
+msg::OperatorCommand op(std::uint64_t seq, msg::OperatorAction a, std::int32_t joint = -1) {
+  msg::OperatorCommand c;
+  c.sequence_number(seq);
+  c.action(a);
+  c.joint(joint);
+  return c;
+}
+
+msg::SupervisorState supervisor(msg::Mode m) {
+  msg::SupervisorState s;
+  s.mode(m);
+  return s;
+}
+
+using O = OperatorGate::Outcome;
+
+TEST(OperatorGate, EnableEstopResetAndRepeats) {
+  OperatorGate g(3, limits().joint);
+  EXPECT_FALSE(g.enabled());
+  EXPECT_EQ(g.onOperator(op(1, msg::OPERATOR_ENABLE)), O::kApplied);
+  EXPECT_TRUE(g.enabled());
+  EXPECT_EQ(g.onOperator(op(1, msg::OPERATOR_ESTOP)), O::kRepeat) << "same sequence number";
+  EXPECT_TRUE(g.enabled());
+  EXPECT_EQ(g.onOperator(op(2, msg::OPERATOR_ESTOP)), O::kApplied);
+  EXPECT_TRUE(g.estop());
+  EXPECT_FALSE(g.enabled());
+  EXPECT_EQ(g.onOperator(op(3, msg::OPERATOR_ENABLE)), O::kApplied);
+  EXPECT_FALSE(g.enabled()) << "enable is ignored while ESTOP is latched";
+  EXPECT_EQ(g.onOperator(op(4, msg::OPERATOR_RESET)), O::kReset);
+  EXPECT_FALSE(g.estop());
+  EXPECT_FALSE(g.enabled()) << "reset does not enable";
+  EXPECT_EQ(g.onOperator(op(5, msg::OPERATOR_ENABLE)), O::kApplied);
+  EXPECT_TRUE(g.enabled());
+  EXPECT_EQ(g.onOperator(op(6, msg::OPERATOR_DISABLE)), O::kApplied);
+  EXPECT_FALSE(g.enabled());
+  EXPECT_EQ(g.rejected(), 0u);
+}
+
+TEST(OperatorGate, RejectsOutOfRangeActionsAndUnknownJoints) {
+  OperatorGate g(3, limits().joint);
+  EXPECT_EQ(g.onOperator(op(1, static_cast<msg::OperatorAction>(42))), O::kRejected);
+  EXPECT_EQ(g.onOperator(op(2, msg::OPERATOR_MARK_FAULTED, 7)), O::kRejected);
+  EXPECT_EQ(g.rejected(), 2u);
+  EXPECT_EQ(g.onOperator(op(3, msg::OPERATOR_MARK_FAULTED, 1)), O::kApplied);
+  EXPECT_FALSE(g.faulted(0));
+  EXPECT_TRUE(g.faulted(1));
+  EXPECT_EQ(g.onOperator(op(4, msg::OPERATOR_CLEAR_FAULTED, 1)), O::kApplied);
+  EXPECT_FALSE(g.faulted(1));
+}
+
+TEST(OperatorGate, SupervisorEstopLatchesOnItsTransitionOnly) {
+  OperatorGate g(3, limits().joint);
+  g.onOperator(op(1, msg::OPERATOR_ENABLE));
+  EXPECT_EQ(g.onSupervisorState(supervisor(msg::MODE_RUNNING)), O::kRepeat);
+  EXPECT_TRUE(g.enabled());
+  EXPECT_EQ(g.onSupervisorState(supervisor(msg::MODE_ESTOP)), O::kApplied);
+  EXPECT_TRUE(g.estop());
+  EXPECT_EQ(g.onOperator(op(2, msg::OPERATOR_RESET)), O::kReset);
+  // The supervisor's ESTOP heartbeat, still on the wire after the reset: no new latch.
+  EXPECT_EQ(g.onSupervisorState(supervisor(msg::MODE_ESTOP)), O::kRepeat);
+  EXPECT_FALSE(g.estop());
+  EXPECT_EQ(g.onSupervisorState(supervisor(msg::MODE_READY)), O::kRepeat);
+  EXPECT_EQ(g.onSupervisorState(supervisor(msg::MODE_FAULT)), O::kApplied);
+  EXPECT_TRUE(g.estop());
+  EXPECT_EQ(g.onSupervisorState(supervisor(static_cast<msg::Mode>(99))), O::kRejected);
+}
+
+TEST(OperatorGate, ALostSupervisorLatchesOnceButANeverSeenOneDoesNot) {
+  OperatorGate g(3, limits().joint);
+  EXPECT_FALSE(g.onSupervisorAlive(false)) << "not there yet: start-up, not a loss";
+  EXPECT_FALSE(g.estop());
+  EXPECT_FALSE(g.onSupervisorAlive(true));
+  EXPECT_TRUE(g.onSupervisorAlive(false));
+  EXPECT_TRUE(g.estop());
+  EXPECT_NE(std::string(g.reason()).find("supervisor lost"), std::string::npos);
+  EXPECT_FALSE(g.onSupervisorAlive(false)) << "latched once";
 }
 
 }  // namespace
