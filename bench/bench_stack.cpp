@@ -4,13 +4,16 @@
 //     trip of a JointState answered by a DriveCommand, on the same profiles as the stack;
 //  2. the stack's loop latency in real-time mode at 1 kHz: joint_state k published ->
 //     drive_command k received at the gateway (the gateway's own histogram), late cycles;
-//  3. lock-step throughput of the whole stack in simulated cycles per second.
+//  3. lock-step throughput of the whole stack in simulated cycles per second;
+// and, beside 1-2, how late this machine wakes a 1 kHz absolute-deadline sleep (the floor of
+// the late-cycle rate: a gateway that wakes 500 us late leaves the loop 500 us).
 // Each runs twice: with normal scheduling, and with the cyclic processes at SCHED_FIFO (the
 // rig's configuration, `--rt-priority`; the ping-pong then runs at the same priority).
 // Usage: bench_stack [--seconds S] [--pings N] [--rt-priority P] [--only loop|lockstep]
 
 #include <sched.h>
 #include <sys/wait.h>
+#include <time.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -133,6 +136,40 @@ namespace {
 using namespace pkm;
 using namespace std::chrono_literals;
 
+// The platform's own floor for late cycles: how late a 1 kHz absolute-deadline sleep wakes up
+// (at the scheduling in force), the same clock_nanosleep the gateway's real-time loop uses.
+struct Jitter {
+  Percentiles p;
+  double over_500us_pct = 0;
+};
+Jitter wakeUpLateness(double seconds) {
+  timespec t{};
+  clock_gettime(CLOCK_MONOTONIC, &t);
+  std::vector<double> late;
+  const int n = static_cast<int>(seconds * 1000.0);
+  late.reserve(static_cast<std::size_t>(n));
+  for (int i = 0; i < n; ++i) {
+    t.tv_nsec += 1'000'000;
+    if (t.tv_nsec >= 1'000'000'000) {
+      t.tv_nsec -= 1'000'000'000;
+      ++t.tv_sec;
+    }
+    clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &t, nullptr);
+    timespec now{};
+    clock_gettime(CLOCK_MONOTONIC, &now);
+    late.push_back(
+        static_cast<double>((now.tv_sec - t.tv_sec) * 1'000'000'000LL + (now.tv_nsec - t.tv_nsec)) /
+        1e3);
+  }
+  Jitter j;
+  j.over_500us_pct = 100.0 *
+                     static_cast<double>(std::count_if(late.begin(), late.end(),
+                                                       [](double x) { return x > 500.0; })) /
+                     static_cast<double>(late.size());
+  j.p = percentiles(std::move(late));
+  return j;
+}
+
 struct LoopFigures {
   double p50 = 0, p99 = 0, p999 = 0, max = 0, late_pct = 0, rms = 0;
   unsigned long long cycles = 0, late = 0;
@@ -227,6 +264,11 @@ int main(int argc, char** argv) {
       all_met = false;
       break;
     }
+    const Jitter jit = wakeUpLateness(10.0);
+    std::printf("== platform: 1 kHz absolute-deadline sleep, 10 s, %s\n", sched);
+    std::printf(
+        "wake-up lateness us: p50 %.0f  p99 %.0f  p99.9 %.0f  max %.0f; > 500 us: %.3f %%\n",
+        jit.p.p50, jit.p.p99, jit.p.p999, jit.p.max, jit.over_500us_pct);
     std::printf("== raw Fast DDS ping-pong, two processes, best effort, %s (%d round trips)\n",
                 sched, pings);
     const Percentiles raw = pingPong(base + (prio > 0 ? 1 : 0), pings);
