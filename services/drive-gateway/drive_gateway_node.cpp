@@ -266,7 +266,10 @@ struct DriveGatewayNode::Impl {
     for (int k = 0; k < n; ++k) {
       const auto i = static_cast<std::size_t>(k);
       js.position()[i] = qa(k);
-      js.velocity()[i] = kin::wrapAngle(qa(k) - qa_prev(k)) / cfg.period;
+      // 606Ch where it is mapped (velocity_pdo), else the backward difference of 6064h.
+      js.velocity()[i] = network.config().velocity_pdo && network.feedback(k).velocity_fresh
+                             ? network.feedback(k).velocity
+                             : kin::wrapAngle(qa(k) - qa_prev(k)) / cfg.period;
       js.torque()[i] = network.feedback(k).torque;
       js.drive_state()[i] = driveState(k);
     }

@@ -136,5 +136,19 @@ TEST(BusLoad, CyclicBudgetOfThreeDrivesAtOneKilohertz) {
   EXPECT_GT(b.bits_per_cycle + 3 * worstCaseFrameBits(4), 1000);
 }
 
+// velocity_pdo adds TPDO2 (606Ch, 4 bytes) per drive: the budget says what it costs.
+TEST(BusLoad, TheVelocityPdoDoesNotFitThreeDrivesAtOneKilohertzOnOneMegabit) {
+  NetworkConfig cfg;
+  cfg.period_ns = 1'000'000;
+  cfg.drives.resize(3);
+  cfg.velocity_pdo = true;
+  const BusLoadBudget b = busLoadBudget(cfg, 1e6);
+  EXPECT_EQ(b.frames_per_cycle, 10);
+  EXPECT_EQ(b.bits_per_cycle, 55 + 3 * 95 + 3 * 135 + 3 * 95);
+  EXPECT_GT(b.cyclic_load, 1.0);
+  cfg.period_ns = 2'000'000;  // at 500 Hz it fits
+  EXPECT_NEAR(busLoadBudget(cfg, 1e6).cyclic_load, 1030.0 / 2000.0, 1e-12);
+}
+
 }  // namespace
 }  // namespace pkm::canopen

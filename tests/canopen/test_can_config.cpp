@@ -62,6 +62,7 @@ TEST(CanConfig, TheRigFile) {
   }
   EXPECT_EQ(c.network.heartbeat_timeout_ns, 250'000'000);
   EXPECT_EQ(c.network.quick_stop_option, 6);
+  EXPECT_FALSE(c.network.velocity_pdo);
 }
 
 std::string withCanSection(const std::string& drives_can) {
@@ -113,6 +114,11 @@ TEST(CanConfig, ErrorsNameTheKey) {
                 three)
           .find("not actuated"),
       std::string::npos);
+  EXPECT_NE(loadError("drives_can:\n  velocity_pdo: sometimes\n  drives:\n    - {joint: theta1, "
+                      "node_id: 1, rated_torque: 2.5}\n" +
+                      three)
+                .find("drives_can.velocity_pdo"),
+            std::string::npos);
   EXPECT_NE(loadError("drives_can:\n  bogus: 1\n  drives:\n    - {joint: theta1, node_id: 1, "
                       "rated_torque: 2.5}\n" +
                       three)

@@ -62,6 +62,39 @@ TEST(DriveNetwork, BootsEveryDriveAndMapsThePdosBySdo) {
   }
 }
 
+// velocity_pdo: 606Ch mapped in TPDO2 by SDO, decoded at the joint, and the cycle waits for it.
+TEST(DriveNetwork, TheOptionalVelocityPdoCarriesTheDrivesVelocity) {
+  CanRig r([](CanBusConfig& c) { c.network.velocity_pdo = true; });
+  r.boot();
+  ASSERT_TRUE(r.net->booted());
+  expectAllUsable(r);
+  for (int k = 0; k < 3; ++k) {
+    const ObjectDictionary& od = r.emulator->node(k).dictionary();
+    EXPECT_EQ(od.raw(0x1A01, 0), 1U);
+    EXPECT_EQ(od.raw(0x1A01, 1), 0x606C0020U);
+    EXPECT_EQ(od.raw(0x1801, 1), 0x40000280U + static_cast<unsigned>(k + 1));
+  }
+  const double tau[3] = {0.5, -0.4, 0.3};
+  r.cycles(5, DriveTarget::kEnabled);
+  r.cycles(200, DriveTarget::kEnabled, tau);
+  r.bus.clearTrace();
+  r.cycles(1, DriveTarget::kEnabled, tau);
+  EXPECT_EQ(r.bus.trace().size(), 10U) << "SYNC + 3 RPDO + 3 TPDO1 + 3 TPDO2";
+  const auto& st = r.emulator->plant().state();
+  double moving = 0.0;
+  for (int k = 0; k < 3; ++k) {
+    const DriveFeedback& fb = r.net->feedback(k);
+    ASSERT_TRUE(fb.velocity_fresh) << "drive " << k;
+    const int joint = r.m.actuated[static_cast<std::size_t>(k)];
+    // 606Ch carries whole increments per second: the joint velocity within one of them.
+    const double one_count =
+        std::fabs(r.can.network.drives[static_cast<std::size_t>(k)].scaling.jointVelocity(1.0));
+    EXPECT_NEAR(fb.velocity, st.qd(joint), one_count + 1e-12) << "drive " << k;
+    moving = std::max(moving, std::fabs(fb.velocity));
+  }
+  EXPECT_GT(moving, 0.1) << "the test must see the joints move";
+}
+
 TEST(DriveNetwork, CyclicTrafficOnTheBusIsSevenFramesAndNoSdo) {
   CanRig r;
   r.boot();

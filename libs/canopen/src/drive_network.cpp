@@ -42,15 +42,17 @@ constexpr std::uint32_t faultCode(FaultSource s, std::uint16_t code) {
 constexpr PdoMapEntry kRpdoEntries[] = {{od::kControlword, 0, 16}, {od::kTargetTorque, 0, 16}};
 constexpr PdoMapEntry kTpdoEntries[] = {
     {od::kStatusword, 0, 16}, {od::kPositionActual, 0, 32}, {od::kTorqueActual, 0, 16}};
+constexpr PdoMapEntry kTpdo2Entries[] = {{od::kVelocityActual, 0, 32}};  // velocity_pdo
 }  // namespace
 
 BusLoadBudget busLoadBudget(const NetworkConfig& cfg, double bitrate) {
   BusLoadBudget b;
   const int n = static_cast<int>(cfg.drives.size());
-  const int rpdo_bytes = 4, tpdo_bytes = 8;  // kRpdoEntries, kTpdoEntries
-  b.frames_per_cycle = 1 + 2 * n;
+  const int rpdo_bytes = 4, tpdo_bytes = 8, tpdo2_bytes = 4;  // kRpdoEntries, kTpdo(2)Entries
+  b.frames_per_cycle = 1 + (cfg.velocity_pdo ? 3 : 2) * n;
   b.bits_per_cycle =
-      worstCaseFrameBits(0) + n * (worstCaseFrameBits(rpdo_bytes) + worstCaseFrameBits(tpdo_bytes));
+      worstCaseFrameBits(0) + n * (worstCaseFrameBits(rpdo_bytes) + worstCaseFrameBits(tpdo_bytes) +
+                                   (cfg.velocity_pdo ? worstCaseFrameBits(tpdo2_bytes) : 0));
   const double period_s = static_cast<double>(cfg.period_ns) * 1e-9;
   b.cyclic_load = b.bits_per_cycle / (bitrate * period_s);
   const int hb = worstCaseFrameBits(1);
@@ -104,6 +106,7 @@ void DriveNetwork::configure(const NetworkConfig& cfg) {
     d.hb.configure(cfg.heartbeat_timeout_ns);
     d.script = buildScript(d.cfg);
     for (const PdoMapEntry& e : kTpdoEntries) d.tpdo.add(e.index, e.sub, e.bits);
+    for (const PdoMapEntry& e : kTpdo2Entries) d.tpdo2.add(e.index, e.sub, e.bits);
   }
   started_ = false;
 }
@@ -179,6 +182,16 @@ std::vector<DriveNetwork::Step> DriveNetwork::buildScript(const DriveConfig& d) 
   down(kTpdoMapping, 0, std::size(kTpdoEntries), 1);
   down(kTpdoCommunication, 2, 1, 1);  // cyclic synchronous, every SYNC
   down(kTpdoCommunication, 1, kPdoNoRtr | tpdoCobId(1, node), 4);
+  if (cfg_.velocity_pdo) {
+    const auto map2 = static_cast<std::uint16_t>(kTpdoMapping + 1);
+    const auto comm2 = static_cast<std::uint16_t>(kTpdoCommunication + 1);
+    down(map2, 0, 0, 1);
+    sub = 1;
+    for (const PdoMapEntry& e : kTpdo2Entries) down(map2, sub++, encodeMapEntry(e), 4);
+    down(map2, 0, std::size(kTpdo2Entries), 1);
+    down(comm2, 2, 1, 1);
+    down(comm2, 1, kPdoNoRtr | tpdoCobId(2, node), 4);
+  }
   up(od::kModesOfOperationDisplay, 0, Step::kModeDisplay);
   Step start;
   start.kind = Step::kNmtStart;
@@ -354,6 +367,18 @@ void DriveNetwork::onFrame(const Frame& f, std::int64_t now_ns, FrameSink& out) 
   Drive& d = drives_[static_cast<std::size_t>(k)];
   switch (c.function) {
     case FunctionCode::kTpdo: {
+      if (c.pdo_number == 2 && cfg_.velocity_pdo && d.operational) {
+        std::array<std::uint32_t, kMaxMappedObjects> v{};
+        if (unpackPdo(d.tpdo2, f, v.data()) != DecodeStatus::kOk) {
+          ++d.rep.malformed_pdos;
+          event(NetworkEvent::kPdoMalformed, k, f.len);
+          return;
+        }
+        d.fb.velocity_counts = static_cast<std::int32_t>(v[0]);
+        d.fb.velocity = d.cfg.scaling.jointVelocity(d.fb.velocity_counts);
+        d.fb.velocity_fresh = true;
+        return;
+      }
       if (c.pdo_number != 1 || !d.operational) {
         ++unknown_frames_;
         return;
@@ -494,6 +519,7 @@ void DriveNetwork::beginCycle(const double* torque, std::int64_t now_ns, FrameSi
   for (std::size_t k = 0; k < drives_.size(); ++k) {
     Drive& d = drives_[k];
     d.fb.fresh = false;
+    d.fb.velocity_fresh = false;
     if (bus_latched_) continue;
     if (!d.operational) {
       if (d.reboot_latched) {  // see the boot-up case in onFrame()
@@ -524,8 +550,10 @@ void DriveNetwork::beginCycle(const double* torque, std::int64_t now_ns, FrameSi
 
 bool DriveNetwork::cycleComplete() const {
   if (bus_latched_) return true;
-  return std::all_of(drives_.begin(), drives_.end(), [](const Drive& d) {
-    return !d.operational || d.pdo_latched || d.hb_latched || d.fb.fresh;
+  const bool need_velocity = cfg_.velocity_pdo;
+  return std::all_of(drives_.begin(), drives_.end(), [need_velocity](const Drive& d) {
+    return !d.operational || d.pdo_latched || d.hb_latched ||
+           (d.fb.fresh && (!need_velocity || d.fb.velocity_fresh));
   });
 }
 

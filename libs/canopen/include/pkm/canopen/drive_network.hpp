@@ -66,6 +66,11 @@ struct NetworkConfig {
   int missed_pdo_limit = 3;            ///< consecutive cycles without TPDO: fault
   std::int16_t quick_stop_option = 6;  ///< 605Ah: slow down, stay in quick stop active
   bool reset_faults_at_startup = false;
+  /// Also map velocity actual 606Ch, in TPDO2 (4 bytes, every SYNC). Off by default: with it,
+  /// three drives at 1 kHz need 1 030 bits per cycle (busLoadBudget), more than 1 Mbit/s
+  /// carries; joint velocity is then the backward difference of 6064h over the SYNC period.
+  /// On for fewer drives or a slower cycle.
+  bool velocity_pdo = false;
 };
 
 /// Why a drive is not usable, most severe first in the order of reporting.
@@ -98,10 +103,13 @@ struct DriveFeedback {
   std::uint16_t statusword = 0;
   std::int32_t position_counts = 0;
   std::int16_t torque_permille = 0;
-  double position = 0.0;  ///< rad at the joint
-  double torque = 0.0;    ///< N m at the joint
-  bool valid = false;     ///< at least one TPDO since start-up
-  bool fresh = false;     ///< a TPDO since the last SYNC
+  std::int32_t velocity_counts = 0;  ///< 606Ch, increments/s (velocity_pdo only)
+  double position = 0.0;             ///< rad at the joint
+  double velocity = 0.0;             ///< rad/s at the joint (velocity_pdo only)
+  double torque = 0.0;               ///< N m at the joint
+  bool velocity_fresh = false;       ///< a TPDO2 since the last SYNC (velocity_pdo only)
+  bool valid = false;                ///< at least one TPDO since start-up
+  bool fresh = false;                ///< a TPDO since the last SYNC
 };
 
 struct DriveReport {
@@ -250,6 +258,7 @@ class DriveNetwork {
     int missed = 0;
     std::uint16_t drive_code = 0;  ///< the drive's error code (EMCY / 603Fh)
     PdoMapping tpdo;
+    PdoMapping tpdo2;  ///< velocity_pdo
     std::int64_t script_started_ns = 0;
   };
 
