@@ -64,6 +64,7 @@ struct Peer {
   const char* name;
   const dds::ReaderBase* reader;
   bool seen = false;
+  bool reported = false;  ///< its loss is in the reason already
   std::uint64_t last_samples = 0;
   long long last_sample_ns = 0;
   void sampleClock(long long now_ns) {
@@ -223,15 +224,29 @@ struct SupervisorNode::Impl {
     return nullptr;
   }
 
+  // A lost peer stops the stack. Every lost peer is named: a killed estimator also silences
+  // the controller (no ee_state, no command), and whichever the watch notices first, the
+  // reason ends up with both. After a reset, a peer still gone stops the stack again.
   void watchPeers() {
     const long long now = monotonicNs();
     for (Peer& p : peers) p.sampleClock(now);
+    const bool was_stopped = stopped();
+    std::string lost;
     for (Peer& p : peers) {
       if (p.alive()) {
         p.seen = true;
-      } else if (p.seen && !stopped()) {
-        setMode(msg::MODE_ESTOP, std::string(p.name) + " lost (liveliness)");
+        p.reported = false;
+        continue;
       }
+      if (!p.seen || (was_stopped && p.reported)) continue;
+      p.reported = true;
+      lost += (lost.empty() ? "" : "; ") + std::string(p.name) + " lost (liveliness)";
+    }
+    if (lost.empty()) return;
+    if (!was_stopped) {
+      setMode(msg::MODE_ESTOP, lost);
+    } else {
+      setMode(state.mode(), state.reason().to_string() + "; " + lost);
     }
   }
 

@@ -3,6 +3,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include <cmath>
 #include <limits>
 
@@ -53,6 +55,10 @@ TEST(StackFaults, KilledControllerIsCaughtByTheWatchdogAndTheStackRecovers) {
       *stack.joint_state,
       [&](const auto& j) { return j.stamp().cycle() > last_command && allZero(j); }, 30s, &js))
       << stack.logs();
+  // A command the controller wrote just before it died may reach this reader only now (the
+  // cycles since took the lock-step timeout each): count from the newest one there was.
+  while (stack.drive_command->take(cmd)) last_command = std::max(last_command, cmd.stamp().cycle());
+  ASSERT_LT(last_command, js.stamp().cycle());
   const std::uint64_t cycles = js.stamp().cycle() - last_command;
   std::printf("watchdog: zero torque %llu cycles after the last command\n",
               static_cast<unsigned long long>(cycles));
@@ -67,13 +73,24 @@ TEST(StackFaults, KilledControllerIsCaughtByTheWatchdogAndTheStackRecovers) {
   stack.start("controller");
   ASSERT_TRUE(stack.waitFor<msg::DriveStatus>(
       *stack.drive_status, [](const auto&) { return true; }, 10s));
-  bool ready = false;
-  for (int attempt = 0; attempt < 20 && !ready; ++attempt) {  // until the new one is matched
+  // Reset until the supervisor is READY (the new controller matched), then enable until the
+  // gateway shows the drives taken: a supervisor that went back to ESTOP for a moment after
+  // the reset (a peer not yet seen alive) latches the gateway again, and wants another reset.
+  bool enabled = false;
+  for (int attempt = 0; attempt < 20 && !enabled; ++attempt) {
     stack.operatorCommand(msg::OPERATOR_RESET);
-    ready = stack.waitMode(msg::MODE_READY, 2s);
+    if (!stack.waitMode(msg::MODE_READY, 2s)) continue;
+    stack.operatorCommand(msg::OPERATOR_ENABLE);
+    enabled = stack.waitFor<msg::DriveStatus>(
+        *stack.drive_status,
+        [](const auto& d) {
+          return !d.state().empty() && std::all_of(d.state().begin(), d.state().end(), [](auto x) {
+            return x == msg::DRIVE_ENABLED || x == msg::DRIVE_QUICK_STOP;
+          });
+        },
+        2s);
   }
-  ASSERT_TRUE(ready) << stack.logs();
-  stack.operatorCommand(msg::OPERATOR_ENABLE);
+  ASSERT_TRUE(enabled) << stack.logs();
   const double rms = runCircle(stack, 12, 1.0, 2.0);
   EXPECT_GT(rms, 0.0);
   EXPECT_LT(rms, 1e-3);
@@ -85,10 +102,13 @@ TEST(StackFaults, KilledEstimatorStopsTheStackAndSaysWhy) {
   bringUpAndRun(stack, 21, 30.0);
   stack.kill9("estimator");
   msg::SupervisorState s;
+  // The controller falls silent with it (no ee_state): the reason names every peer lost, in
+  // the order the supervisor noticed them; the estimator must be among them.
   ASSERT_TRUE(stack.waitFor<msg::SupervisorState>(
-      *stack.supervisor, [](const auto& x) { return x.mode() == msg::MODE_ESTOP; }, 30s, &s))
-      << stack.logs();
-  EXPECT_TRUE(reasonHas(s, "estimator lost")) << s.reason().c_str();
+      *stack.supervisor,
+      [](const auto& x) { return x.mode() == msg::MODE_ESTOP && reasonHas(x, "estimator lost"); },
+      30s, &s))
+      << stack.logs() << "\nlast reason: " << s.reason().c_str();
   msg::JointState js;
   EXPECT_TRUE(stack.waitFor<msg::JointState>(
       *stack.joint_state,
