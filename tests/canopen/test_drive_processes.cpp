@@ -23,6 +23,15 @@ struct DriveProcesses : ::testing::Test {
     return d;
   }
   void startGateway() { stack.start("gateway", {"--transport", emulator.bus()}); }
+  /// The gateway up with its drives found disabled, then enabled by the operator.
+  bool startEnabled() {
+    startGateway();
+    if (!loop.until([](const auto& js) { return allStates(js, msg::DRIVE_DISABLED); }, 20s))
+      return false;
+    stack.operatorCommand(msg::OPERATOR_ENABLE);
+    return loop.until([](const auto& js) { return allStates(js, msg::DRIVE_ENABLED); }, 10s);
+  }
+
   std::string logs() { return stack.logs() + "----- emulator -----\n" + emulator.log(); }
   bool statusWhere(const std::function<bool(const msg::DriveStatus&)>& pred,
                    msg::DriveStatus* out = nullptr) {
@@ -138,12 +147,7 @@ TEST_F(DriveProcesses, EnableRunAndEveryFaultEndsSafely) {
 }
 
 TEST_F(DriveProcesses, WatchdogQuickStopsAndCommandsResume) {
-  startGateway();
-  ASSERT_TRUE(loop.until([](const auto& js) { return allStates(js, msg::DRIVE_DISABLED); }, 20s))
-      << logs();
-  stack.operatorCommand(msg::OPERATOR_ENABLE);
-  ASSERT_TRUE(loop.until([](const auto& js) { return allStates(js, msg::DRIVE_ENABLED); }, 10s))
-      << logs();
+  ASSERT_TRUE(startEnabled()) << logs();
   // No commands: in lock-step the gateway advances after its timeout; after 5 cycles the
   // watchdog quick-stops the drives (605Ah = 6: they brake and stay in quick stop active).
   ASSERT_TRUE(
@@ -158,12 +162,7 @@ TEST_F(DriveProcesses, WatchdogQuickStopsAndCommandsResume) {
 // exits): sends fail and the socket closes; every drive is reported unreachable (0x8100),
 // nothing crashes, and the gateway keeps publishing.
 TEST_F(DriveProcesses, ALostTransportIsReportedAndEndsInASafeState) {
-  startGateway();
-  ASSERT_TRUE(loop.until([](const auto& js) { return allStates(js, msg::DRIVE_DISABLED); }, 20s))
-      << logs();
-  stack.operatorCommand(msg::OPERATOR_ENABLE);
-  ASSERT_TRUE(loop.until([](const auto& js) { return allStates(js, msg::DRIVE_ENABLED); }, 10s))
-      << logs();
+  ASSERT_TRUE(startEnabled()) << logs();
   emulator.stop();
   ASSERT_TRUE(loop.until([](const auto& js) { return allStates(js, msg::DRIVE_FAULT); }, 10s))
       << logs();

@@ -37,7 +37,7 @@ bool receive(Reader<T>& reader, T& out) {
   return false;
 }
 
-TEST(DdsLayer, JointStateRoundTripOnReliableProfile) {
+TEST(DdsLayer, JointStateRoundTripOnTheLockstepProfile) {
   Participant p(options());
   Reader<msg::JointState> reader(p, kJointStateTopic, "joint_state_lockstep_reader");
   Writer<msg::JointState> writer(p, kJointStateTopic, "joint_state_lockstep_writer");
@@ -58,6 +58,34 @@ TEST(DdsLayer, JointStateRoundTripOnReliableProfile) {
   EXPECT_EQ(writer.status().samples.load(), 1u);
   EXPECT_EQ(reader.status().samples.load(), 1u);
   EXPECT_EQ(reader.status().matched.load(), 1);
+}
+
+// The supervisor watches its peers through the liveliness of their cyclic writers, on the
+// real-time and the (best-effort) lock-step profiles alike: a writer that writes nothing is
+// still alive (AUTOMATIC), on every one of them.
+TEST(DdsLayer, LivelinessIsReportedOnEveryCyclicProfile) {
+  for (const char* topic : {"joint_state", "ee_state", "drive_command"}) {
+    for (const char* mode : {"", "_lockstep"}) {
+      const std::string w = std::string(topic) + mode + "_writer";
+      const std::string r = std::string(topic) + mode + "_reader";
+      ParticipantOptions wo = options(), ro = options();
+      wo.name = "test_dds_writer";
+      ro.name = "test_dds_reader";
+      Participant pr(ro);
+      Reader<msg::JointState> reader(pr, std::string("pkm/test_liveliness_") + topic + mode, r);
+      {
+        Participant pw(wo);
+        Writer<msg::JointState> writer(pw, std::string("pkm/test_liveliness_") + topic + mode, w);
+        ASSERT_TRUE(writer.waitForReaders(1, 5000ms)) << w;
+        bool alive = false;
+        for (int i = 0; i < 500 && !alive; ++i) {  // up to 5 s
+          reader.wait(10ms);
+          alive = reader.status().alive_peers.load() == 1;
+        }
+        EXPECT_TRUE(alive) << r << ": no liveliness from a silent " << w;
+      }
+    }
+  }
 }
 
 TEST(DdsLayer, TransientLocalStateReachesLateReader) {
