@@ -5,6 +5,8 @@
 
 #include <gtest/gtest.h>
 
+#include <fstream>
+
 #include <nlohmann/json.hpp>
 
 #include "drive_processes.hpp"
@@ -304,6 +306,26 @@ TEST(DriveStack, DriveFaultsDegradeThenStopTheStack) {
     st = emulator.command("status");
   }
   EXPECT_EQ(st.find("operation enabled"), std::string::npos) << st;
+}
+
+// pkm launch can-sim: pkm itself starts the emulator, the CAN gateway and the rest, runs the
+// demo circle through the CAN path, writes the report and stops every process cleanly.
+TEST(DriveStack, LaunchCanSimRunsTheDemoThroughTheCanPath) {
+  const std::string out = DriveProcesses::dir() + "/can-sim-demo";
+  const int domain = static_cast<int>(20 + getpid() % 150);
+  const auto r = runCommand(std::string(PKM_EXE) + " launch can-sim --lockstep --demo --out " +
+                            out + " --domain " + std::to_string(domain) + " --ready-timeout 60");
+  ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
+  EXPECT_NE(r.out.find("[emulator]"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("pkm-drive-gateway: lock-step mode"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("[launch] demo passed"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("[launch] stopped: every service exited cleanly"), std::string::npos)
+      << r.out;
+  std::ifstream in(out + "/report.json");
+  const auto report = nlohmann::json::parse(in);
+  const double rms = report["tracking"]["rms_error_m"].get<double>();
+  EXPECT_GT(rms, 0.0);
+  EXPECT_LT(rms, 1e-3);
 }
 
 }  // namespace
