@@ -4,7 +4,9 @@
 // a drive_command, like pkm-controller does. The stack harness (tests/stack) starts the other
 // services; the drive gateway takes the sim gateway's place there (PKM_SIM_GATEWAY).
 
+#include <fcntl.h>
 #include <signal.h>
+#include <sys/prctl.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -26,17 +28,23 @@ namespace pkm::test {
 class Child {
  public:
   Child(std::vector<std::string> args, std::string log) : log_(std::move(log)) {
+    // Everything prepared before fork(): the test has DDS threads, so the child may only make
+    // async-signal-safe calls until it execs (no allocation, no stdio).
+    const int fd = open(log_.c_str(), O_WRONLY | O_CREAT | O_APPEND | O_CLOEXEC, 0644);
+    std::vector<char*> argv;
+    for (auto& a : args) argv.push_back(a.data());
+    argv.push_back(nullptr);
     pid_ = fork();
     if (pid_ == 0) {
-      FILE* f = std::freopen(log_.c_str(), "a", stdout);
-      (void)f;
-      dup2(fileno(stdout), fileno(stderr));
-      std::vector<char*> argv;
-      for (auto& a : args) argv.push_back(a.data());
-      argv.push_back(nullptr);
+      prctl(PR_SET_PDEATHSIG, SIGKILL);  // a test that dies takes its processes with it
+      if (fd >= 0) {
+        dup2(fd, STDOUT_FILENO);
+        dup2(fd, STDERR_FILENO);
+      }
       execv(argv[0], argv.data());
       _exit(127);
     }
+    if (fd >= 0) close(fd);
   }
   ~Child() { stop(); }
   Child(const Child&) = delete;
