@@ -15,6 +15,11 @@ inline constexpr const char* kSingularityTopic = "pkm/singularity";
 inline constexpr const char* kOperatorCommandTopic = "pkm/operator_command";
 inline constexpr const char* kControllerStatusTopic = "pkm/controller_status";
 
+/// Registers the pkm TypeObjects and builds their DynamicTypes, once per process (idempotent).
+/// Participant does it before it creates its DomainParticipant; code that creates a raw Fast
+/// DDS participant must call it first (see topics.cpp, Fast-DDS issue #2926).
+void registerTypes();
+
 /// The registered type name of each IDL type (specialised in topics.cpp).
 template <class T>
 struct MessageType {
