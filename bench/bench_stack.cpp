@@ -4,12 +4,14 @@
 //     trip of a JointState answered by a DriveCommand, on the same profiles as the stack;
 //  2. the stack's loop latency in real-time mode at 1 kHz: joint_state k published ->
 //     drive_command k received at the gateway (the gateway's own histogram), late cycles;
-//  3. lock-step throughput of the whole stack in simulated cycles per second;
+//  3. lock-step throughput of the whole stack in simulated cycles per second, with the default
+//     participant profile (shared memory and UDP) and with pkm_participant_shm (one host);
 // and, beside 1-2, how late this machine wakes a 1 kHz absolute-deadline sleep (the floor of
 // the late-cycle rate: a gateway that wakes 500 us late leaves the loop 500 us).
 // Each runs twice: with normal scheduling, and with the cyclic processes at SCHED_FIFO (the
 // rig's configuration, `--rt-priority`; the ping-pong then runs at the same priority).
 // Usage: bench_stack [--seconds S] [--pings N] [--rt-priority P] [--only loop|lockstep]
+//                    [--dds-participant PROFILE]   (parts 1-2; $PKM_DDS_PARTICIPANT works too)
 
 #include <sched.h>
 #include <sys/wait.h>
@@ -18,7 +20,9 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
+#include <optional>
 #include <string>
 #include <thread>
 #include <vector>
@@ -216,7 +220,31 @@ LoopFigures runLoop(double seconds, int rt_priority) {
   return f;
 }
 
-double runLockstep(double seconds, int rt_priority) {
+// The stack's services and the harness pick the participant profile up from the environment.
+class ParticipantProfile {
+ public:
+  explicit ParticipantProfile(const std::string& name) {
+    if (const char* e = std::getenv("PKM_DDS_PARTICIPANT")) saved_ = e;
+    if (name.empty()) {
+      unsetenv("PKM_DDS_PARTICIPANT");
+    } else {
+      setenv("PKM_DDS_PARTICIPANT", name.c_str(), 1);
+    }
+  }
+  ~ParticipantProfile() {
+    if (saved_.empty()) {
+      unsetenv("PKM_DDS_PARTICIPANT");
+    } else {
+      setenv("PKM_DDS_PARTICIPANT", saved_.c_str(), 1);
+    }
+  }
+
+ private:
+  std::string saved_;
+};
+
+double runLockstep(double seconds, int rt_priority, const std::string& profile) {
+  const ParticipantProfile scoped(profile);
   test::Stack stack(PKM_RIG_CONFIG, /*lockstep=*/true);
   if (rt_priority > 0) {
     stack.setCommonArgs({"--rt-priority", std::to_string(rt_priority)});
@@ -247,14 +275,20 @@ int main(int argc, char** argv) {
   int pings = 5000;
   int rt = 80;
   std::string only;  // "loop" or "lockstep": one part only
+  std::string profile;
   for (int i = 1; i + 1 < argc; i += 2) {
     if (std::strcmp(argv[i], "--seconds") == 0) seconds = std::atof(argv[i + 1]);
     if (std::strcmp(argv[i], "--pings") == 0) pings = std::atoi(argv[i + 1]);
     if (std::strcmp(argv[i], "--rt-priority") == 0) rt = std::atoi(argv[i + 1]);
     if (std::strcmp(argv[i], "--only") == 0) only = argv[i + 1];
+    if (std::strcmp(argv[i], "--dds-participant") == 0) profile = argv[i + 1];
   }
   const int base = 150 + static_cast<int>(getpid() % 40);
   bool all_met = true;
+  std::optional<ParticipantProfile> loop_profile;
+  if (!profile.empty()) loop_profile.emplace(profile);
+  std::printf("participant profile (loop and ping-pong): %s\n",
+              dds::defaultParticipantProfile().c_str());
 
   for (const int prio : {0, rt}) {
     if (only == "lockstep") break;
@@ -296,11 +330,18 @@ int main(int argc, char** argv) {
     all_met = all_met && (prio == 0 || (p50_ok && p99_ok && late_ok));
   }
 
+  loop_profile.reset();
   if (only == "loop") return 0;
   std::printf("== lock-step throughput, normal scheduling (the launcher's lock-step default)\n");
-  const double ls = runLockstep(10.0, 0);
-  std::printf("lock-step: %.0f simulated cycles per second (target >= 3000): %s\n", ls,
-              ls >= 3000 ? "met" : "NOT met");
+  const double ls = runLockstep(10.0, 0, "pkm_participant");
+  std::printf(
+      "lock-step, pkm_participant (shared memory + UDP): %.0f simulated cycles per second "
+      "(target >= 3000): %s\n",
+      ls, ls >= 3000 ? "met" : "NOT met");
+  const double ls_shm = runLockstep(10.0, 0, "pkm_participant_shm");
+  std::printf(
+      "lock-step, pkm_participant_shm (shared memory only): %.0f simulated cycles per second\n",
+      ls_shm);
   if (only.empty()) {
     std::printf("summary: real-time targets with SCHED_FIFO %s; lock-step %s\n",
                 all_met ? "met" : "NOT met", ls >= 3000 ? "met" : "NOT met");

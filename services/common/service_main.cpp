@@ -50,6 +50,8 @@ ServiceArgs parseServiceArgs(int argc, char** argv, const std::set<std::string>&
       a.config = value(arg);
     } else if (arg == "--dds-profiles") {
       a.dds_profiles = value(arg);
+    } else if (arg == "--dds-participant") {
+      a.dds_participant = value(arg);
     } else if (arg == "--domain") {
       const std::string v = value(arg);
       char* end = nullptr;
@@ -92,6 +94,7 @@ std::string cyclicProfile(const std::string& topic, const std::string& role, boo
 dds::ParticipantOptions participantOptions(const ServiceArgs& args, const std::string& name) {
   dds::ParticipantOptions o;
   o.profiles_file = args.dds_profiles;
+  o.participant_profile = args.dds_participant;
   o.domain = args.domain;
   o.name = name;
   return o;

@@ -26,7 +26,8 @@ namespace pkm::cli {
 
 extern const char* const kLaunchHelp =
     "usage: pkm launch sim|can-sim [--config FILE] [--lockstep] [--domain N]\n"
-    "                      [--dds-profiles FILE] [--rt-priority N] [--transport SPEC]\n"
+    "                      [--dds-profiles FILE] [--dds-participant PROFILE]\n"
+    "                      [--rt-priority N] [--transport SPEC]\n"
     "                      [--demo [--out DIR] [--demo-duration S] [--error-bound M]]\n"
     "                      [--services LIST] [--bin-dir DIR] [--cycles N]\n"
     "                      [--ready-timeout S] [--timeout S] [--grace S]\n\n"
@@ -48,10 +49,15 @@ extern const char* const kLaunchHelp =
     "and keeps the rest running (exit 1 at the end). Exit 0 when every service exited cleanly.\n\n"
     "  --config FILE      mechanism YAML (default $PKM_CONFIG, else the source tree's\n"
     "                     deploy/config/hkust-rig.yaml; can-sim: hkust-rig-can.yaml)\n"
-    "  --lockstep         lock-step simulation (reliable *_lockstep profiles)\n"
+    "  --lockstep         lock-step simulation (the *_lockstep profiles: deeper history)\n"
     "  --domain N         DDS domain id (default $PKM_DDS_DOMAIN, else 0)\n"
     "  --dds-profiles F   Fast DDS XML profiles (default $PKM_DDS_PROFILES, else the source\n"
     "                     tree's deploy/dds/pkm-profiles.xml)\n"
+    "  --dds-participant P  participant profile of every service and of pkm's own observer\n"
+    "                     (default $PKM_DDS_PARTICIPANT, else pkm_participant: shared memory\n"
+    "                     and UDP). pkm_participant_shm: shared memory only, for a stack on one\n"
+    "                     host: no UDP copy of each sample (faster), but invisible to UDP-only\n"
+    "                     tools such as Wireshark\n"
     "  --rt-priority N    SCHED_FIFO priority of the cyclic services (gateway, estimator,\n"
     "                     controller, emulator; the supervisor gets N-10), with memory locked;\n"
     "                     0 for normal scheduling. Default 80 in real-time mode, 0 with\n"
@@ -117,9 +123,9 @@ struct JoinOnExit {
 
 int runLaunch(const std::vector<std::string>& argv_in) {
   std::vector<std::string> argv = argv_in;
-  const std::set<std::string> values =
-      ddsValueOptions({"config", "out", "demo-duration", "error-bound", "services", "bin-dir",
-                       "cycles", "ready-timeout", "timeout", "grace", "rt-priority", "transport"});
+  const std::set<std::string> values = ddsValueOptions(
+      {"config", "out", "demo-duration", "error-bound", "services", "bin-dir", "cycles",
+       "ready-timeout", "timeout", "grace", "rt-priority", "transport", "dds-participant"});
   const auto words = takePositionals(argv, values);
   const Args args(argv, {"lockstep", "demo"}, values);
   if (words.empty()) throw UsageError("say what to launch: pkm launch sim|can-sim");
@@ -192,6 +198,7 @@ int runLaunch(const std::vector<std::string>& argv_in) {
     throw std::runtime_error(profiles + ": DDS profiles file not found");
   }
   const int domain = ddsDomain(args);
+  const std::string participant_profile = args.get("dds-participant", "");
   std::string bin_dir = args.get("bin-dir", "");
   if (bin_dir.empty()) {
     if (const char* env = std::getenv("PKM_BIN_DIR"); env != nullptr) bin_dir = env;
@@ -216,6 +223,9 @@ int runLaunch(const std::vector<std::string>& argv_in) {
     } else {
       spec.args.insert(spec.args.end(),
                        {"--dds-profiles", profiles, "--domain", std::to_string(domain)});
+      if (!participant_profile.empty()) {
+        spec.args.insert(spec.args.end(), {"--dds-participant", participant_profile});
+      }
       if (args.has("lockstep")) spec.args.push_back("--lockstep");
       if (can && s.name == "gateway") spec.args.insert(spec.args.end(), {"--transport", transport});
     }
@@ -246,6 +256,7 @@ int runLaunch(const std::vector<std::string>& argv_in) {
     try {
       dds::ParticipantOptions po;
       po.profiles_file = profiles;
+      po.participant_profile = participant_profile;
       po.domain = domain;
       po.name = "pkm-launch";
       dds::Participant participant(po);

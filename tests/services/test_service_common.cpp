@@ -42,9 +42,17 @@ std::string parseError(std::vector<std::string> words) {
 
 TEST(ServiceArgs, ParsesTheCommonOptions) {
   const ServiceArgs a = parse({"--config", "rig.yaml", "--domain", "7", "--lockstep", "--cycles",
-                               "12", "--rt-priority", "80", "--mode", "kinematic"},
+                               "12", "--rt-priority", "80", "--mode", "kinematic", "--dds-profiles",
+                               "p.xml", "--dds-participant", "pkm_participant_shm"},
                               {"mode"});
   EXPECT_EQ(a.config, "rig.yaml");
+  EXPECT_EQ(a.dds_profiles, "p.xml");
+  EXPECT_EQ(a.dds_participant, "pkm_participant_shm");
+  const dds::ParticipantOptions o = participantOptions(a, "node");
+  EXPECT_EQ(o.participant_profile, "pkm_participant_shm");
+  EXPECT_EQ(o.profiles_file, "p.xml");
+  EXPECT_EQ(o.domain, 7);
+  EXPECT_TRUE(parse({"--config", "x"}).dds_participant.empty());  // the DDS layer's default
   EXPECT_EQ(a.domain, 7);
   EXPECT_TRUE(a.lockstep);
   EXPECT_EQ(a.cycles, 12);

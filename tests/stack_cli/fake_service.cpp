@@ -56,6 +56,8 @@ int main(int argc, char** argv) {
       o.domain = std::atoi(argv[++i]);
     } else if (i + 1 < argc && a == "--dds-profiles") {
       o.profiles_file = argv[++i];
+    } else if (i + 1 < argc && a == "--dds-participant") {
+      o.participant_profile = argv[++i];
     } else if (i + 1 < argc && a == "--config") {
       have_config = true;
       ++i;
@@ -89,8 +91,9 @@ int main(int argc, char** argv) {
   o.name = "fake-" + role;
   pkm::cli::prebuildDdsTypes();
   pkm::dds::Participant p(o);
-  std::printf("fake %s up on domain %d%s, rt-priority %s\n", role.c_str(), p.domain(),
-              lockstep ? " (lock-step)" : "", rt_priority.c_str());
+  std::printf("fake %s up on domain %d%s, rt-priority %s, participant profile %s\n", role.c_str(),
+              p.domain(), lockstep ? " (lock-step)" : "", rt_priority.c_str(),
+              o.participant_profile.empty() ? "(default)" : o.participant_profile.c_str());
   std::fflush(stdout);
   std::fprintf(stderr, "fake %s: a line on stderr\n", role.c_str());
 

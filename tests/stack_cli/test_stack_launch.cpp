@@ -212,6 +212,29 @@ TEST(StackLaunch, CyclesAndLockstepArePassedOnAndTheGatewaysEndStopsTheStack) {
   expectAllGone(fake.servicePids());
 }
 
+// --dds-participant reaches every service, and pkm's own observer uses it too: with the
+// shared-memory-only profile on both sides the stack comes up (a default-profile observer
+// would not discover it).
+TEST(StackLaunch, TheParticipantProfileIsPassedOnAndUsedByTheObserver) {
+  FakeInstall fake;
+  test::Child launch(
+      fake.launch({"--lockstep", "--cycles", "30", "--dds-participant", "pkm_participant_shm"}),
+      fake.env());
+  const int status = launch.wait(kSafety);
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 0) << launch.out() << launch.err();
+  for (const char* s : {"gateway", "estimator", "controller", "supervisor"}) {
+    EXPECT_NE(launch.out().find(std::string("[") + s + "] fake " + s + " up on domain " +
+                                std::to_string(test::testDomain()) +
+                                " (lock-step), rt-priority 0, participant profile "
+                                "pkm_participant_shm"),
+              std::string::npos)
+        << launch.out();
+  }
+  EXPECT_NE(launch.out().find("[launch] stack up"), std::string::npos) << launch.out();
+  expectAllGone(fake.servicePids());
+}
+
 json readJson(const fs::path& p) {
   std::ifstream in(p);
   return json::parse(in);

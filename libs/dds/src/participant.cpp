@@ -26,6 +26,13 @@ std::string defaultProfilesFile() {
   return PKM_DEFAULT_PROFILES;
 }
 
+std::string defaultParticipantProfile() {
+  if (const char* env = std::getenv("PKM_DDS_PARTICIPANT"); env != nullptr && *env != '\0') {
+    return env;
+  }
+  return "pkm_participant";
+}
+
 namespace {
 int domainFrom(int requested) {
   if (requested >= 0) return requested;
@@ -54,10 +61,10 @@ Participant::Participant(const ParticipantOptions& options)
                    "parser's message above)");
   }
   DomainParticipantQos qos;
-  if (factory->get_participant_qos_from_profile(options.participant_profile, qos) !=
-      ReturnCode_t::RETCODE_OK) {
-    throw DdsError(profiles_file_ + ": no participant profile '" + options.participant_profile +
-                   "'");
+  const std::string profile = options.participant_profile.empty() ? defaultParticipantProfile()
+                                                                  : options.participant_profile;
+  if (factory->get_participant_qos_from_profile(profile, qos) != ReturnCode_t::RETCODE_OK) {
+    throw DdsError(profiles_file_ + ": no participant profile '" + profile + "'");
   }
   if (!options.name.empty()) qos.name(options.name);
   registerTypes();  // before discovery threads exist (see topics.cpp)

@@ -25,7 +25,9 @@ class DdsError : public std::runtime_error {
 
 struct ParticipantOptions {
   std::string profiles_file;  ///< Fast DDS XML profiles
-  std::string participant_profile = "pkm_participant";
+  /// The participant profile (transports, discovery). Empty: $PKM_DDS_PARTICIPANT, else
+  /// "pkm_participant" (shared memory and UDP); "pkm_participant_shm" is one-host only.
+  std::string participant_profile;
   int domain = -1;   ///< -1: $PKM_DDS_DOMAIN, else 0
   std::string name;  ///< participant name (shown by tools)
 };
@@ -33,6 +35,9 @@ struct ParticipantOptions {
 /// The default profiles file: $PKM_DDS_PROFILES, else deploy/dds/pkm-profiles.xml of the
 /// source tree this binary was built from.
 std::string defaultProfilesFile();
+
+/// The default participant profile: $PKM_DDS_PARTICIPANT, else "pkm_participant".
+std::string defaultParticipantProfile();
 
 class Participant {
  public:
