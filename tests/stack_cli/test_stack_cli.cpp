@@ -419,7 +419,7 @@ TEST(StackCliTrajectory, NoSupervisorAndBadArguments) {
 
 TEST(StackCliStatus, SnapshotShowsTheSupervisorAndEveryTopic) {
   FakeStackThread fake({}, /*with_controller=*/true);
-  const auto r = pkm("status --json --window 1" + dom());
+  const auto r = pkm("status --json --window 2" + dom());
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const json j = json::parse(r.out);
   ASSERT_TRUE(j["supervisor"].is_object()) << r.out;
@@ -439,7 +439,8 @@ TEST(StackCliStatus, SnapshotShowsTheSupervisorAndEveryTopic) {
       EXPECT_EQ(t["samples"], 0) << t;
     }
   }
-  const auto text = pkm("status --once --window 0.5" + dom());
+  // A window long enough for discovery on a loaded machine (0.5 s was not, under ctest -j2).
+  const auto text = pkm("status --once --window 2" + dom());
   ASSERT_EQ(text.exit_code, 0) << text.err;
   EXPECT_NE(text.out.find("supervisor   READY"), std::string::npos) << text.out;
   EXPECT_NE(text.out.find("pkm/controller_status"), std::string::npos) << text.out;
