@@ -13,7 +13,9 @@
 # alternative, a bridge network, needs SHM disabled in the participant profile so that Fast DDS
 # falls back to UDP, and the host then sees the stack only through the bridge.)
 #
-# Real time: the gateway may raise its scheduling priority (SYS_NICE, rtprio) and lock memory.
+# Real time: as `pkm launch sim`, the gateway, estimator and controller run at SCHED_FIFO 80
+# and the supervisor at 70, with memory locked (SYS_NICE, IPC_LOCK, rtprio and memlock limits).
+# Where the engine refuses them, each service says so and runs with normal scheduling.
 version: "3.8"
 
 x-pkm-service: &pkm-service
@@ -33,28 +35,28 @@ x-pkm-service: &pkm-service
   volumes:
     - ./dds/pkm-profiles.xml:/etc/pkm/pkm-profiles.xml:ro
     - ./config/hkust-rig.yaml:/etc/pkm/config.yaml:ro
+  cap_add: [SYS_NICE, IPC_LOCK]
+  ulimits:
+    rtprio: 99
+    memlock: -1
 
 services:
   gateway:
     <<: *pkm-service
     command: ["pkm-sim-gateway", "--config", "/etc/pkm/config.yaml",
-              "--dds-profiles", "/etc/pkm/pkm-profiles.xml"]
-    cap_add: [SYS_NICE]
-    ulimits:
-      rtprio: 99
-      memlock: -1
+              "--dds-profiles", "/etc/pkm/pkm-profiles.xml", "--rt-priority", "80"]
 
   estimator:
     <<: *pkm-service
     command: ["pkm-estimator", "--config", "/etc/pkm/config.yaml",
-              "--dds-profiles", "/etc/pkm/pkm-profiles.xml"]
+              "--dds-profiles", "/etc/pkm/pkm-profiles.xml", "--rt-priority", "80"]
 
   controller:
     <<: *pkm-service
     command: ["pkm-controller", "--config", "/etc/pkm/config.yaml",
-              "--dds-profiles", "/etc/pkm/pkm-profiles.xml"]
+              "--dds-profiles", "/etc/pkm/pkm-profiles.xml", "--rt-priority", "80"]
 
   supervisor:
     <<: *pkm-service
     command: ["pkm-supervisor", "--config", "/etc/pkm/config.yaml",
-              "--dds-profiles", "/etc/pkm/pkm-profiles.xml"]
+              "--dds-profiles", "/etc/pkm/pkm-profiles.xml", "--rt-priority", "70"]

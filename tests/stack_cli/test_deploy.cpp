@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <set>
 #include <sstream>
 
 #include "run_command.hpp"
@@ -69,6 +70,15 @@ TEST(Deploy, DockerComposeRunsEveryServiceFromOneImageWithTheRepoProfiles) {
     }
     EXPECT_EQ(args["--config"], "/etc/pkm/config.yaml") << name;
     EXPECT_EQ(args["--dds-profiles"], "/etc/pkm/pkm-profiles.xml") << name;
+    // Real time as pkm launch sim: the supervisor 10 below the cyclic services, and the
+    // capabilities and limits that SCHED_FIFO and mlockall need.
+    EXPECT_EQ(args["--rt-priority"], name == "supervisor" ? "70" : "80") << name;
+    const YAML::Node caps = key(s, "cap_add");
+    std::set<std::string> cap_set;
+    for (const auto& cap : caps) cap_set.insert(cap.as<std::string>());
+    EXPECT_TRUE(cap_set.contains("SYS_NICE") && cap_set.contains("IPC_LOCK")) << name;
+    EXPECT_EQ(key(s, "ulimits")["rtprio"].as<int>(), 99) << name;
+    EXPECT_EQ(key(s, "ulimits")["memlock"].as<int>(), -1) << name;
     std::map<std::string, std::string> mounts;
     for (const auto& v : key(s, "volumes")) {
       const std::string m = v.as<std::string>();
@@ -112,6 +122,10 @@ TEST(Deploy, SystemdUnitsStartEachServiceWithTheCommonArguments) {
     EXPECT_EQ(exec.rfind("/usr/local/bin/" + exe + " ", 0), 0u) << unit << ": " << exec;
     EXPECT_NE(exec.find("--config /etc/pkm/config.yaml"), std::string::npos) << unit;
     EXPECT_NE(exec.find("--dds-profiles /etc/pkm/pkm-profiles.xml"), std::string::npos) << unit;
+    EXPECT_NE(exec.find(unit == "pkm-supervisor.service" ? "--rt-priority 70" : "--rt-priority 80"),
+              std::string::npos)
+        << unit << ": " << exec;
+    EXPECT_EQ(keys.find("LimitRTPRIO")->second, "99") << unit;
     EXPECT_EQ(keys.find("Restart")->second, "on-failure") << unit;
     EXPECT_EQ(keys.find("WantedBy")->second, "pkm.target") << unit;
   }
