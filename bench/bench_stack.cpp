@@ -4,14 +4,13 @@
 //     trip of a JointState answered by a DriveCommand, on the same profiles as the stack;
 //  2. the stack's loop latency in real-time mode at 1 kHz: joint_state k published ->
 //     drive_command k received at the gateway (the gateway's own histogram), late cycles;
-//  3. lock-step throughput of the whole stack in simulated cycles per second, with the default
-//     participant profile (shared memory and UDP) and with pkm_participant_shm (one host);
+//  3. lock-step throughput of the whole stack in simulated cycles per second;
 // and, beside 1-2, how late this machine wakes a 1 kHz absolute-deadline sleep (the floor of
 // the late-cycle rate: a gateway that wakes 500 us late leaves the loop 500 us).
 // Each runs twice: with normal scheduling, and with the cyclic processes at SCHED_FIFO (the
 // rig's configuration, `--rt-priority`; the ping-pong then runs at the same priority).
 // Usage: bench_stack [--seconds S] [--pings N] [--rt-priority P] [--only loop|lockstep]
-//                    [--dds-participant PROFILE]   (parts 1-2; $PKM_DDS_PARTICIPANT works too)
+//                    [--dds-participant PROFILE]   (every part; $PKM_DDS_PARTICIPANT too)
 
 #include <sched.h>
 #include <sys/wait.h>
@@ -22,7 +21,6 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
-#include <optional>
 #include <string>
 #include <thread>
 #include <vector>
@@ -220,31 +218,7 @@ LoopFigures runLoop(double seconds, int rt_priority) {
   return f;
 }
 
-// The stack's services and the harness pick the participant profile up from the environment.
-class ParticipantProfile {
- public:
-  explicit ParticipantProfile(const std::string& name) {
-    if (const char* e = std::getenv("PKM_DDS_PARTICIPANT")) saved_ = e;
-    if (name.empty()) {
-      unsetenv("PKM_DDS_PARTICIPANT");
-    } else {
-      setenv("PKM_DDS_PARTICIPANT", name.c_str(), 1);
-    }
-  }
-  ~ParticipantProfile() {
-    if (saved_.empty()) {
-      unsetenv("PKM_DDS_PARTICIPANT");
-    } else {
-      setenv("PKM_DDS_PARTICIPANT", saved_.c_str(), 1);
-    }
-  }
-
- private:
-  std::string saved_;
-};
-
-double runLockstep(double seconds, int rt_priority, const std::string& profile) {
-  const ParticipantProfile scoped(profile);
+double runLockstep(double seconds, int rt_priority) {
   test::Stack stack(PKM_RIG_CONFIG, /*lockstep=*/true);
   if (rt_priority > 0) {
     stack.setCommonArgs({"--rt-priority", std::to_string(rt_priority)});
@@ -285,10 +259,9 @@ int main(int argc, char** argv) {
   }
   const int base = 150 + static_cast<int>(getpid() % 40);
   bool all_met = true;
-  std::optional<ParticipantProfile> loop_profile;
-  if (!profile.empty()) loop_profile.emplace(profile);
-  std::printf("participant profile (loop and ping-pong): %s\n",
-              dds::defaultParticipantProfile().c_str());
+  // The harness and every service it starts take the participant profile from the environment.
+  if (!profile.empty()) setenv("PKM_DDS_PARTICIPANT", profile.c_str(), 1);
+  std::printf("participant profile: %s\n", dds::defaultParticipantProfile().c_str());
 
   for (const int prio : {0, rt}) {
     if (only == "lockstep") break;
@@ -330,18 +303,11 @@ int main(int argc, char** argv) {
     all_met = all_met && (prio == 0 || (p50_ok && p99_ok && late_ok));
   }
 
-  loop_profile.reset();
   if (only == "loop") return 0;
   std::printf("== lock-step throughput, normal scheduling (the launcher's lock-step default)\n");
-  const double ls = runLockstep(10.0, 0, "pkm_participant");
-  std::printf(
-      "lock-step, pkm_participant (shared memory + UDP): %.0f simulated cycles per second "
-      "(target >= 3000): %s\n",
-      ls, ls >= 3000 ? "met" : "NOT met");
-  const double ls_shm = runLockstep(10.0, 0, "pkm_participant_shm");
-  std::printf(
-      "lock-step, pkm_participant_shm (shared memory only): %.0f simulated cycles per second\n",
-      ls_shm);
+  const double ls = runLockstep(10.0, 0);
+  std::printf("lock-step: %.0f simulated cycles per second (target >= 3000): %s\n", ls,
+              ls >= 3000 ? "met" : "NOT met");
   if (only.empty()) {
     std::printf("summary: real-time targets with SCHED_FIFO %s; lock-step %s\n",
                 all_met ? "met" : "NOT met", ls >= 3000 ? "met" : "NOT met");

@@ -3,12 +3,6 @@
      _lockstep for the lock-step simulation); QoS is changed here, not in code. -->
 <dds xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
   <profiles>
-    <transport_descriptors>
-      <transport_descriptor>
-        <transport_id>pkm_shm</transport_id>
-        <type>SHM</type>
-      </transport_descriptor>
-    </transport_descriptors>
     <!-- Participant lease 2 s (default 20 s) so that a killed process is unmatched quickly. -->
     <participant profile_name="pkm_participant" is_default_profile="true">
       <rtps>
@@ -18,28 +12,6 @@
             <leaseAnnouncement><nanosec>500000000</nanosec></leaseAnnouncement>
           </discovery_config>
         </builtin>
-      </rtps>
-    </participant>
-    <!-- One host only: shared memory, no UDP (the dds-participant option of pkm launch and of every service).
-         With the default builtin transports (shared memory and UDPv4), Fast DDS 2.9 sends
-         every sample to a reader on the same host over both, and the reader drops the second
-         copy: a sendto per reader on the writer's side and a recvfrom and a thread wake-up
-         on the reader's, each cycle. Without UDP, a stack on one host runs ~1/3 faster in
-         lock-step (bench_stack). Not for docker-compose (each container is a host of its
-         own), several hosts, or UDP-only tools (Wireshark, Cyclone DDS): those need the
-         default profile above. -->
-    <participant profile_name="pkm_participant_shm">
-      <rtps>
-        <builtin>
-          <discovery_config>
-            <leaseDuration><sec>2</sec></leaseDuration>
-            <leaseAnnouncement><nanosec>500000000</nanosec></leaseAnnouncement>
-          </discovery_config>
-        </builtin>
-        <userTransports>
-          <transport_id>pkm_shm</transport_id>
-        </userTransports>
-        <useBuiltinTransports>false</useBuiltinTransports>
       </rtps>
     </participant>
     <!-- pkm/joint_state: cyclic at 1 kHz; deadline = period + 2 ms (Fast DDS 2.9 reports misses up to ~1 ms early) -->

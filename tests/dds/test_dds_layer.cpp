@@ -103,13 +103,11 @@ TEST(DdsLayer, DataCallbackTakesEachSampleOnTheReceivingThread) {
 }
 
 // The participant profile comes from the options, else $PKM_DDS_PARTICIPANT, else
-// pkm_participant; the shared-memory-only profile loads.
+// pkm_participant.
 TEST(DdsLayer, ParticipantProfileFromTheEnvironment) {
   EXPECT_EQ(defaultParticipantProfile(), "pkm_participant");
-  setenv("PKM_DDS_PARTICIPANT", "pkm_participant_shm", 1);
-  EXPECT_EQ(defaultParticipantProfile(), "pkm_participant_shm");
-  EXPECT_NO_THROW(Participant{options()});
   setenv("PKM_DDS_PARTICIPANT", "nope", 1);
+  EXPECT_EQ(defaultParticipantProfile(), "nope");
   try {
     Participant bad(options());
     ADD_FAILURE() << "an unknown profile from the environment was accepted";
@@ -120,6 +118,7 @@ TEST(DdsLayer, ParticipantProfileFromTheEnvironment) {
   o.participant_profile = "pkm_participant";  // the option wins over the environment
   EXPECT_NO_THROW(Participant{o});
   unsetenv("PKM_DDS_PARTICIPANT");
+  EXPECT_NO_THROW(Participant{options()});
 }
 
 // The supervisor watches its peers through the liveliness of their cyclic writers, on the

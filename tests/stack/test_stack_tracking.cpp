@@ -5,7 +5,6 @@
 #include <nlohmann/json.hpp>
 
 #include <cstdio>
-#include <cstdlib>
 
 #include "run_command.hpp"
 #include "stack_harness.hpp"
@@ -35,19 +34,8 @@ double runCircle(Stack& stack, std::uint32_t id, double frequency, double durati
 
 namespace {
 
-// On both participant profiles: the default (shared memory and UDP) and shared memory only,
-// the one-host profile. The test's own participant takes the same one ($PKM_DDS_PARTICIPANT):
-// a participant on the default profile does not discover a shared-memory-only one (its
-// discovery traffic is UDP only).
-class StackOnProfile : public ::testing::TestWithParam<const char*> {
- protected:
-  void SetUp() override { setenv("PKM_DDS_PARTICIPANT", GetParam(), 1); }
-  void TearDown() override { unsetenv("PKM_DDS_PARTICIPANT"); }
-};
-
-TEST_P(StackOnProfile, TracksTheDemoCircleWithinTwiceTheSingleProcessError) {
+TEST(Stack, TracksTheDemoCircleWithinTwiceTheSingleProcessError) {
   Stack stack;
-  stack.setCommonArgs({"--dds-participant", GetParam()});
   stack.startAll();
   ASSERT_TRUE(stack.waitMode(msg::MODE_READY, 30s)) << stack.logs();
   stack.operatorCommand(msg::OPERATOR_ENABLE);
@@ -76,9 +64,6 @@ TEST_P(StackOnProfile, TracksTheDemoCircleWithinTwiceTheSingleProcessError) {
   EXPECT_LT(rms, 2.0 * single) << "stack " << rms << " m vs single process " << single << " m";
   EXPECT_LT(rms, 1e-3);  // and small in absolute terms
 }
-
-INSTANTIATE_TEST_SUITE_P(Stack, StackOnProfile,
-                         ::testing::Values("pkm_participant", "pkm_participant_shm"));
 
 }  // namespace
 }  // namespace pkm::test

@@ -47,7 +47,8 @@ struct FakeInstall {
   }
   ~FakeInstall() { fs::remove_all(root); }
 
-  std::vector<std::string> launch(std::vector<std::string> extra) const {
+  std::vector<std::string> launch(std::vector<std::string> extra,
+                                  const std::string& profiles = PKM_PROFILES) const {
     std::vector<std::string> a = {kPkm,
                                   "launch",
                                   "sim",
@@ -58,7 +59,7 @@ struct FakeInstall {
                                   "--config",
                                   PKM_RIG_CONFIG,
                                   "--dds-profiles",
-                                  PKM_PROFILES};
+                                  profiles};
     a.insert(a.end(), extra.begin(), extra.end());
     return a;
   }
@@ -212,13 +213,21 @@ TEST(StackLaunch, CyclesAndLockstepArePassedOnAndTheGatewaysEndStopsTheStack) {
   expectAllGone(fake.servicePids());
 }
 
-// --dds-participant reaches every service, and pkm's own observer uses it too: with the
-// shared-memory-only profile on both sides the stack comes up (a default-profile observer
-// would not discover it).
+// --dds-participant reaches every service, and pkm's own observer uses it too: in a profiles
+// file whose participant profile has another name (and no pkm_participant), the stack comes
+// up only if every participant, the observer included, asks for that name.
 TEST(StackLaunch, TheParticipantProfileIsPassedOnAndUsedByTheObserver) {
   FakeInstall fake;
+  std::ifstream in(PKM_PROFILES);
+  std::string xml((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::string from = "profile_name=\"pkm_participant\"";
+  ASSERT_NE(xml.find(from), std::string::npos);
+  xml.replace(xml.find(from), from.size(), "profile_name=\"pkm_site_participant\"");
+  const fs::path profiles = fake.root / "site-profiles.xml";
+  std::ofstream(profiles) << xml;
   test::Child launch(
-      fake.launch({"--lockstep", "--cycles", "30", "--dds-participant", "pkm_participant_shm"}),
+      fake.launch({"--lockstep", "--cycles", "30", "--dds-participant", "pkm_site_participant"},
+                  profiles.string()),
       fake.env());
   const int status = launch.wait(kSafety);
   ASSERT_TRUE(WIFEXITED(status));
@@ -227,7 +236,7 @@ TEST(StackLaunch, TheParticipantProfileIsPassedOnAndUsedByTheObserver) {
     EXPECT_NE(launch.out().find(std::string("[") + s + "] fake " + s + " up on domain " +
                                 std::to_string(test::testDomain()) +
                                 " (lock-step), rt-priority 0, participant profile "
-                                "pkm_participant_shm"),
+                                "pkm_site_participant"),
               std::string::npos)
         << launch.out();
   }

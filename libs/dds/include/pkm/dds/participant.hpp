@@ -25,8 +25,8 @@ class DdsError : public std::runtime_error {
 
 struct ParticipantOptions {
   std::string profiles_file;  ///< Fast DDS XML profiles
-  /// The participant profile (transports, discovery). Empty: $PKM_DDS_PARTICIPANT, else
-  /// "pkm_participant" (shared memory and UDP); "pkm_participant_shm" is one-host only.
+  /// The participant profile (transports, discovery) in the profiles file. Empty:
+  /// $PKM_DDS_PARTICIPANT, else "pkm_participant".
   std::string participant_profile;
   int domain = -1;   ///< -1: $PKM_DDS_DOMAIN, else 0
   std::string name;  ///< participant name (shown by tools)
