@@ -174,7 +174,7 @@ Jitter wakeUpLateness(double seconds) {
 
 struct LoopFigures {
   double p50 = 0, p99 = 0, p999 = 0, max = 0, late_pct = 0, rms = 0;
-  unsigned long long cycles = 0, late = 0;
+  unsigned long long cycles = 0, late = 0, trips = 0;
   bool ok = false;
 };
 
@@ -211,6 +211,7 @@ LoopFigures runLoop(double seconds, int rt_priority) {
   f.max = last.latency_max_us();
   f.cycles = last.cycles() - first.cycles();
   f.late = last.late_cycles() - first.late_cycles();
+  f.trips = last.watchdog_trips() - first.watchdog_trips();
   f.late_pct = 100.0 * static_cast<double>(f.late) /
                static_cast<double>(std::max<unsigned long long>(1, f.cycles));
   f.rms = c.rms_error();
@@ -291,8 +292,9 @@ int main(int argc, char** argv) {
     if (!f.ok) return 1;
     std::printf("loop latency us: p50 %.0f  p99 %.0f  p99.9 %.0f  max %.0f\n", f.p50, f.p99, f.p999,
                 f.max);
-    std::printf("late cycles: %llu of %llu (%.3f %%)   tracking RMS %.3g m\n", f.late, f.cycles,
-                f.late_pct, f.rms);
+    std::printf(
+        "late cycles: %llu of %llu (%.3f %%)   watchdog trips: %llu   tracking RMS %.3g m\n",
+        f.late, f.cycles, f.late_pct, f.trips, f.rms);
     const bool p50_ok = f.p50 <= 2 * three_hops;
     const bool p99_ok = f.p99 <= 1000.0;
     const bool late_ok = f.late_pct < 0.1;
