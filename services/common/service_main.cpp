@@ -10,6 +10,7 @@
 #include <cstring>
 #include <ctime>
 #include <iostream>
+#include <limits>
 #include <stdexcept>
 
 #include <spdlog/spdlog.h>
@@ -41,44 +42,36 @@ ServiceArgs parseServiceArgs(int argc, char** argv, const std::set<std::string>&
   ServiceArgs a;
   for (int i = 1; i < argc; ++i) {
     const std::string arg = argv[i];
-    auto value = [&](const std::string& key) -> std::string {
+    auto value = [&]() -> std::string {
       if (i + 1 >= argc) throw std::runtime_error("option " + arg + " needs a value");
-      (void)key;
       return argv[++i];
     };
-    if (arg == "--config") {
-      a.config = value(arg);
-    } else if (arg == "--dds-profiles") {
-      a.dds_profiles = value(arg);
-    } else if (arg == "--dds-participant") {
-      a.dds_participant = value(arg);
-    } else if (arg == "--domain") {
-      const std::string v = value(arg);
+    // An integer in [lo, hi]; otherwise "--opt: 'v' is not <what>".
+    auto integer = [&](long long lo, long long hi, const char* what) -> long long {
+      const std::string v = value();
       char* end = nullptr;
-      const long d = std::strtol(v.c_str(), &end, 10);
-      if (v.empty() || *end != '\0' || d < 0 || d > 232) {
-        throw std::runtime_error("--domain: '" + v + "' is not a domain id 0..232");
+      const long long n = std::strtoll(v.c_str(), &end, 10);
+      if (v.empty() || *end != '\0' || n < lo || n > hi) {
+        throw std::runtime_error(arg + ": '" + v + "' is not " + what);
       }
-      a.domain = static_cast<int>(d);
+      return n;
+    };
+    if (arg == "--config") {
+      a.config = value();
+    } else if (arg == "--dds-profiles") {
+      a.dds_profiles = value();
+    } else if (arg == "--dds-participant") {
+      a.dds_participant = value();
+    } else if (arg == "--domain") {
+      a.domain = static_cast<int>(integer(0, 232, "a domain id 0..232"));
     } else if (arg == "--lockstep") {
       a.lockstep = true;
     } else if (arg == "--cycles") {
-      const std::string v = value(arg);
-      char* end = nullptr;
-      a.cycles = std::strtoll(v.c_str(), &end, 10);
-      if (v.empty() || *end != '\0' || a.cycles < 0) {
-        throw std::runtime_error("--cycles: '" + v + "' is not a non-negative integer");
-      }
+      a.cycles = integer(0, std::numeric_limits<long long>::max(), "a non-negative integer");
     } else if (arg == "--rt-priority") {
-      const std::string v = value(arg);
-      char* end = nullptr;
-      const long p = std::strtol(v.c_str(), &end, 10);
-      if (v.empty() || *end != '\0' || p < 0 || p > 99) {
-        throw std::runtime_error("--rt-priority: '" + v + "' is not a priority 0..99");
-      }
-      a.rt_priority = static_cast<int>(p);
+      a.rt_priority = static_cast<int>(integer(0, 99, "a priority 0..99"));
     } else if (arg.rfind("--", 0) == 0 && extra_values.contains(arg.substr(2))) {
-      a.extra[arg.substr(2)] = value(arg);
+      a.extra[arg.substr(2)] = value();
     } else {
       throw std::runtime_error("unknown argument '" + arg + "'");
     }
