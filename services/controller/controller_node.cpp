@@ -6,7 +6,6 @@
 #include <mutex>
 #include <optional>
 
-#include "callback_cycle.hpp"
 #include "event_log.hpp"
 #include "pkm/control/computed_torque_controller.hpp"
 #include "pkm/control/controller_config_loader.hpp"
@@ -43,8 +42,7 @@ struct ControllerNode::Impl {
         cfg(ctl::loadControllerConfig(config_path, mech)),
         participant(participantOptions(args, "pkm-controller")),
         ee_reader(participant, dds::kEeStateTopic,
-                  cyclicProfile("ee_state", "reader", args.lockstep),
-                  callback.callbacks([this] { drain(); })),
+                  cyclicProfile("ee_state", "reader", args.lockstep), onData()),
         traj_reader(participant, dds::kTrajectoryTopic, "trajectory_reader"),
         sup_reader(participant, dds::kSupervisorStateTopic, "supervisor_state_reader"),
         cmd_writer(participant, dds::kDriveCommandTopic,
@@ -80,7 +78,16 @@ struct ControllerNode::Impl {
     sup.active_joints().reserve(kin::kMaxJoints);
   }
 
-  // The cycle, on the thread that received the ee_state (with callback.mutex() held). Only this
+  dds::EndpointCallbacks onData() {
+    dds::EndpointCallbacks cb;
+    cb.on_data_available = [this] {
+      std::lock_guard<std::mutex> lock(mutex);
+      if (running) drain();  // before run() and after it, samples wait in the reader
+    };
+    return cb;
+  }
+
+  // The cycle, on the thread that received the ee_state (with `mutex` held). Only this
   // reader has a data callback, so taking from the others here cannot deadlock.
   void drain() {
     pollTrajectories();
@@ -237,7 +244,9 @@ struct ControllerNode::Impl {
   model::Mechanism m;
   ctl::ControllerConfig cfg;
   ctl::ControllerKind kind = ctl::ControllerKind::kComputedTorque;
-  CallbackCycle callback;  ///< before the reader: its callback may fire as soon as it exists
+  // Before the reader: its callback may fire as soon as it exists.
+  std::mutex mutex;      ///< the cycle's state; the callback and run() take it
+  bool running = false;  ///< the callback works only while run() runs
   dds::Participant participant;
   dds::Reader<msg::EndEffectorState> ee_reader;
   dds::Reader<msg::Trajectory> traj_reader;
@@ -276,16 +285,21 @@ ControllerNode::~ControllerNode() = default;
 
 int ControllerNode::run(const std::atomic<bool>& stop) {
   Impl& s = *impl_;
-  s.callback.start([&] { s.drain(); });  // what arrived while the node was being built
+  {
+    std::lock_guard<std::mutex> lock(s.mutex);
+    s.running = true;
+    s.drain();  // what arrived while the node was being built
+  }
   // The cycle runs on ee_reader's data callback. This thread keeps the supervisor's mode and
   // the trajectory requests current while no ee_state arrives (a lost estimator).
   while (!stop.load()) {
     s.traj_reader.wait(std::chrono::milliseconds(20));
-    std::lock_guard<std::mutex> lock(s.callback.mutex());
+    std::lock_guard<std::mutex> lock(s.mutex);
     s.pollSupervisor();
     s.pollTrajectories();
   }
-  s.callback.stop();
+  std::lock_guard<std::mutex> lock(s.mutex);
+  s.running = false;
   return 0;
 }
 

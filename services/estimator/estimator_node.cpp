@@ -2,9 +2,9 @@
 
 #include <chrono>
 #include <cmath>
+#include <mutex>
 #include <thread>
 
-#include "callback_cycle.hpp"
 #include "event_log.hpp"
 #include "pkm/control/controller_config_loader.hpp"
 #include "pkm/control/state_estimator.hpp"
@@ -19,8 +19,7 @@ struct EstimatorNode::Impl {
       : geometry(kin::Geometry::fromMechanism(m)),
         participant(participantOptions(args, "pkm-estimator")),
         js_reader(participant, dds::kJointStateTopic,
-                  cyclicProfile("joint_state", "reader", args.lockstep),
-                  callback.callbacks([this] { drain(); })),
+                  cyclicProfile("joint_state", "reader", args.lockstep), onData()),
         ee_writer(participant, dds::kEeStateTopic,
                   cyclicProfile("ee_state", "writer", args.lockstep)),
         estimator(geometry, ctl::loadControllerConfig(config_path, m).estimator) {
@@ -35,7 +34,16 @@ struct EstimatorNode::Impl {
     qa.resize(geometry.num_actuated);
   }
 
-  // The cycle, on the thread that received the joint_state (with callback.mutex() held).
+  dds::EndpointCallbacks onData() {
+    dds::EndpointCallbacks cb;
+    cb.on_data_available = [this] {
+      std::lock_guard<std::mutex> lock(mutex);
+      if (running) drain();  // before run() and after it, samples wait in the reader
+    };
+    return cb;
+  }
+
+  // The cycle, on the thread that received the joint_state (with `mutex` held).
   void drain() {
     while (js_reader.take(js)) {
       if (!accept()) {
@@ -115,7 +123,9 @@ struct EstimatorNode::Impl {
   }
 
   kin::Geometry geometry;
-  CallbackCycle callback;  ///< before the reader: its callback may fire as soon as it exists
+  // Before the reader: its callback may fire as soon as it exists.
+  std::mutex mutex;      ///< the cycle's state; the callback and run() take it
+  bool running = false;  ///< the callback works only while run() runs
   dds::Participant participant;
   dds::Reader<msg::JointState> js_reader;
   dds::Writer<msg::EndEffectorState> ee_writer;
@@ -136,11 +146,16 @@ EstimatorNode::~EstimatorNode() = default;
 
 int EstimatorNode::run(const std::atomic<bool>& stop) {
   Impl& s = *impl_;
-  s.callback.start([&] { s.drain(); });  // what arrived while the node was being built
+  {
+    std::lock_guard<std::mutex> lock(s.mutex);
+    s.running = true;
+    s.drain();  // what arrived while the node was being built
+  }
   // The cycle runs on js_reader's data callback: no hand-off to this thread, which only
   // waits for the stop request (set by a signal handler, so it is polled).
   while (!stop.load()) std::this_thread::sleep_for(std::chrono::milliseconds(20));
-  s.callback.stop();
+  std::lock_guard<std::mutex> lock(s.mutex);
+  s.running = false;
   return 0;
 }
 

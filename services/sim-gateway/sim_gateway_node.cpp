@@ -7,7 +7,6 @@
 
 #include <spdlog/spdlog.h>
 
-#include "callback_cycle.hpp"
 #include "event_log.hpp"
 #include "operator_gate.hpp"
 #include "pkm/dds/endpoint.hpp"
@@ -89,8 +88,7 @@ struct SimGatewayNode::Impl {
                   cyclicProfile("joint_state", "writer", lockstep)),
         status_writer(participant, dds::kDriveStatusTopic, "drive_status_writer"),
         cmd_reader(participant, dds::kDriveCommandTopic,
-                   cyclicProfile("drive_command", "reader", lockstep),
-                   callback.callbacks([this] { onCommands(); })),
+                   cyclicProfile("drive_command", "reader", lockstep), onData()),
         op_reader(participant, dds::kOperatorCommandTopic, "operator_command_reader"),
         sup_reader(participant, dds::kSupervisorStateTopic, "supervisor_state_reader"),
         guard(limitsFrom(mech, c)) {
@@ -125,10 +123,19 @@ struct SimGatewayNode::Impl {
     status_every = std::max<long long>(1, std::llround(cfg.status_period / cfg.period));
   }
 
-  // On the thread that received the drive_command, with callback.mutex() held: the command is
-  // taken (and its latency measured) when it arrives, not when the cycle thread next wakes. In
+  dds::EndpointCallbacks onData() {
+    dds::EndpointCallbacks cb;
+    cb.on_data_available = [this] {
+      std::lock_guard<std::mutex> lock(mutex);
+      if (running) onCommands();  // before run() and after it, samples wait in the reader
+    };
+    return cb;
+  }
+
+  // On the thread that received the drive_command, with `mutex` held: the command is taken
+  // (and its latency measured) when it arrives, not when the cycle thread next wakes. In
   // lock-step the command for this cycle ends it right here. cmd_reader is taken only here:
-  // this callback holds its lock while it waits for the mutex, so the cycle thread must not.
+  // this callback holds its lock while it waits for `mutex`, so the cycle thread must not.
   void onCommands() {
     fresh_command = drainCommands() || fresh_command;
     if (lockstep && command_seen_for_cycle && !atMaxCycles()) endCycle();
@@ -292,7 +299,9 @@ struct SimGatewayNode::Impl {
   model::Mechanism m;
   SimGatewayConfig cfg;
   bool lockstep;
-  CallbackCycle callback;      ///< before the reader: its callback may fire as soon as it exists
+  // Before the reader: its callback may fire as soon as it exists.
+  std::mutex mutex;            ///< the cycle's state; the command callback and run() take it
+  bool running = false;        ///< the callback works only while run() runs
   bool fresh_command = false;  ///< a valid command came in during this cycle
   long long max_cycles = 0, last_advance_ns = 0;
   dds::Participant participant;
@@ -328,13 +337,15 @@ SimGatewayNode::~SimGatewayNode() = default;
 
 int SimGatewayNode::run(const std::atomic<bool>& stop, long long max_cycles) {
   Impl& s = *impl_;
-  s.callback.start([&] {
+  {
+    std::lock_guard<std::mutex> lock(s.mutex);
     s.max_cycles = max_cycles;
     s.publishJointState();
     s.publishStatus();
     s.stepPlant();
     s.last_advance_ns = monotonicNs();
-  });
+    s.running = true;
+  }
   const auto timeout_ns = static_cast<long long>(s.cfg.lockstep_timeout * 1e9);
   long long deadline = monotonicNs() + s.period_ns;
   while (!stop.load()) {
@@ -343,7 +354,7 @@ int SimGatewayNode::run(const std::atomic<bool>& stop, long long max_cycles) {
       // not come within the timeout (and notices stop and max_cycles within 50 ms).
       long long wake = 0;
       {
-        std::lock_guard<std::mutex> lock(s.callback.mutex());
+        std::lock_guard<std::mutex> lock(s.mutex);
         if (s.atMaxCycles()) break;
         if (monotonicNs() - s.last_advance_ns >= timeout_ns) s.endCycle();
         wake = s.last_advance_ns + timeout_ns;
@@ -353,7 +364,7 @@ int SimGatewayNode::run(const std::atomic<bool>& stop, long long max_cycles) {
       // Commands are taken as they come (callback); the cycle ends at its absolute deadline.
       sleepUntil(deadline);
       {
-        std::lock_guard<std::mutex> lock(s.callback.mutex());
+        std::lock_guard<std::mutex> lock(s.mutex);
         if (s.atMaxCycles()) break;
         s.endCycle();
       }
@@ -362,8 +373,8 @@ int SimGatewayNode::run(const std::atomic<bool>& stop, long long max_cycles) {
       if (monotonicNs() - deadline > 100 * s.period_ns) deadline = monotonicNs() + s.period_ns;
     }
   }
-  s.callback.stop();
-  std::lock_guard<std::mutex> lock(s.callback.mutex());
+  std::lock_guard<std::mutex> lock(s.mutex);
+  s.running = false;
   s.tau_applied.setZero();
   s.publishStatus();
   return 0;
