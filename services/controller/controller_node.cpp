@@ -1,9 +1,7 @@
 #include "controller_node.hpp"
 
-#include <chrono>
 #include <cmath>
 #include <map>
-#include <mutex>
 #include <optional>
 
 #include "event_log.hpp"
@@ -42,7 +40,7 @@ struct ControllerNode::Impl {
         cfg(ctl::loadControllerConfig(config_path, mech)),
         participant(participantOptions(args, "pkm-controller")),
         ee_reader(participant, dds::kEeStateTopic,
-                  cyclicProfile("ee_state", "reader", args.lockstep), onData()),
+                  cyclicProfile("ee_state", "reader", args.lockstep)),
         traj_reader(participant, dds::kTrajectoryTopic, "trajectory_reader"),
         sup_reader(participant, dds::kSupervisorStateTopic, "supervisor_state_reader"),
         cmd_writer(participant, dds::kDriveCommandTopic,
@@ -76,32 +74,6 @@ struct ControllerNode::Impl {
     ee.theta().reserve(kin::kMaxJoints);
     ee.theta_dot().reserve(kin::kMaxJoints);
     sup.active_joints().reserve(kin::kMaxJoints);
-  }
-
-  dds::EndpointCallbacks onData() {
-    dds::EndpointCallbacks cb;
-    cb.on_data_available = [this] {
-      std::lock_guard<std::mutex> lock(mutex);
-      if (running) drain();  // before run() and after it, samples wait in the reader
-    };
-    return cb;
-  }
-
-  // The cycle, on the thread that received the ee_state (with `mutex` held). Only this
-  // reader has a data callback, so taking from the others here cannot deadlock.
-  void drain() {
-    pollTrajectories();
-    while (ee_reader.take(ee)) {
-      if (!eeUsable() || (has_last && ee.stamp().cycle() <= last_cycle)) {
-        ++rejected;
-        ee_reader.countRejected();
-        continue;  // no command for an unusable estimate: the gateway's watchdog takes over
-      }
-      has_last = true;
-      last_cycle = ee.stamp().cycle();
-      pollSupervisor();
-      cycleOnce();
-    }
   }
 
   bool eeUsable() const {
@@ -244,9 +216,6 @@ struct ControllerNode::Impl {
   model::Mechanism m;
   ctl::ControllerConfig cfg;
   ctl::ControllerKind kind = ctl::ControllerKind::kComputedTorque;
-  // Before the reader: its callback may fire as soon as it exists.
-  std::mutex mutex;      ///< the cycle's state; the callback and run() take it
-  bool running = false;  ///< the callback works only while run() runs
   dds::Participant participant;
   dds::Reader<msg::EndEffectorState> ee_reader;
   dds::Reader<msg::Trajectory> traj_reader;
@@ -285,21 +254,22 @@ ControllerNode::~ControllerNode() = default;
 
 int ControllerNode::run(const std::atomic<bool>& stop) {
   Impl& s = *impl_;
-  {
-    std::lock_guard<std::mutex> lock(s.mutex);
-    s.running = true;
-    s.drain();  // what arrived while the node was being built
-  }
-  // The cycle runs on ee_reader's data callback. This thread keeps the supervisor's mode and
-  // the trajectory requests current while no ee_state arrives (a lost estimator).
   while (!stop.load()) {
-    s.traj_reader.wait(std::chrono::milliseconds(20));
-    std::lock_guard<std::mutex> lock(s.mutex);
     s.pollSupervisor();
     s.pollTrajectories();
+    if (!s.ee_reader.wait(std::chrono::milliseconds(100))) continue;
+    while (s.ee_reader.take(s.ee)) {
+      if (!s.eeUsable() || (s.has_last && s.ee.stamp().cycle() <= s.last_cycle)) {
+        ++s.rejected;
+        s.ee_reader.countRejected();
+        continue;  // no command for an unusable estimate: the gateway's watchdog takes over
+      }
+      s.has_last = true;
+      s.last_cycle = s.ee.stamp().cycle();
+      s.pollSupervisor();
+      s.cycleOnce();
+    }
   }
-  std::lock_guard<std::mutex> lock(s.mutex);
-  s.running = false;
   return 0;
 }
 

@@ -1,9 +1,6 @@
 #include "estimator_node.hpp"
 
-#include <chrono>
 #include <cmath>
-#include <mutex>
-#include <thread>
 
 #include "event_log.hpp"
 #include "pkm/control/controller_config_loader.hpp"
@@ -19,7 +16,7 @@ struct EstimatorNode::Impl {
       : geometry(kin::Geometry::fromMechanism(m)),
         participant(participantOptions(args, "pkm-estimator")),
         js_reader(participant, dds::kJointStateTopic,
-                  cyclicProfile("joint_state", "reader", args.lockstep), onData()),
+                  cyclicProfile("joint_state", "reader", args.lockstep)),
         ee_writer(participant, dds::kEeStateTopic,
                   cyclicProfile("ee_state", "writer", args.lockstep)),
         estimator(geometry, ctl::loadControllerConfig(config_path, m).estimator) {
@@ -32,40 +29,6 @@ struct EstimatorNode::Impl {
     js.torque().reserve(kin::kMaxJoints);
     js.drive_state().reserve(kin::kMaxJoints);
     qa.resize(geometry.num_actuated);
-  }
-
-  dds::EndpointCallbacks onData() {
-    dds::EndpointCallbacks cb;
-    cb.on_data_available = [this] {
-      std::lock_guard<std::mutex> lock(mutex);
-      if (running) drain();  // before run() and after it, samples wait in the reader
-    };
-    return cb;
-  }
-
-  // The cycle, on the thread that received the joint_state (with `mutex` held).
-  void drain() {
-    while (js_reader.take(js)) {
-      if (!accept()) {
-        ++rejected;
-        js_reader.countRejected();
-        log.push(Level::kWarn, "joint_state rejected", js.stamp().cycle());
-        continue;
-      }
-      has_last = true;
-      last_cycle = js.stamp().cycle();
-      bool valid = false;
-      if (!started) {
-        started = coldStart();  // the first sample only: allocates, once
-        valid = started;
-        if (!started)
-          log.push(Level::kError, "no FK solution on the configured branch", last_cycle);
-      } else {
-        valid = estimator.update(qa) == ctl::Status::kOk;
-        if (!valid) log.push(Level::kWarn, "FK update failed; estimate kept", last_cycle);
-      }
-      publish(valid);
-    }
   }
 
   // A joint_state is used only if it is for this mechanism's drives, finite, and newer.
@@ -123,9 +86,6 @@ struct EstimatorNode::Impl {
   }
 
   kin::Geometry geometry;
-  // Before the reader: its callback may fire as soon as it exists.
-  std::mutex mutex;      ///< the cycle's state; the callback and run() take it
-  bool running = false;  ///< the callback works only while run() runs
   dds::Participant participant;
   dds::Reader<msg::JointState> js_reader;
   dds::Writer<msg::EndEffectorState> ee_writer;
@@ -146,16 +106,30 @@ EstimatorNode::~EstimatorNode() = default;
 
 int EstimatorNode::run(const std::atomic<bool>& stop) {
   Impl& s = *impl_;
-  {
-    std::lock_guard<std::mutex> lock(s.mutex);
-    s.running = true;
-    s.drain();  // what arrived while the node was being built
+  while (!stop.load()) {
+    if (!s.js_reader.wait(std::chrono::milliseconds(100))) continue;
+    while (s.js_reader.take(s.js)) {
+      if (!s.accept()) {
+        ++s.rejected;
+        s.js_reader.countRejected();
+        s.log.push(Level::kWarn, "joint_state rejected", s.js.stamp().cycle());
+        continue;
+      }
+      s.has_last = true;
+      s.last_cycle = s.js.stamp().cycle();
+      bool valid = false;
+      if (!s.started) {
+        s.started = s.coldStart();  // the first sample only: allocates, once
+        valid = s.started;
+        if (!s.started)
+          s.log.push(Level::kError, "no FK solution on the configured branch", s.last_cycle);
+      } else {
+        valid = s.estimator.update(s.qa) == ctl::Status::kOk;
+        if (!valid) s.log.push(Level::kWarn, "FK update failed; estimate kept", s.last_cycle);
+      }
+      s.publish(valid);
+    }
   }
-  // The cycle runs on js_reader's data callback: no hand-off to this thread, which only
-  // waits for the stop request (set by a signal handler, so it is polled).
-  while (!stop.load()) std::this_thread::sleep_for(std::chrono::milliseconds(20));
-  std::lock_guard<std::mutex> lock(s.mutex);
-  s.running = false;
   return 0;
 }
 

@@ -1,9 +1,7 @@
 #include "sim_gateway_node.hpp"
 
-#include <algorithm>
 #include <cmath>
 #include <ctime>
-#include <mutex>
 
 #include <spdlog/spdlog.h>
 
@@ -88,7 +86,7 @@ struct SimGatewayNode::Impl {
                   cyclicProfile("joint_state", "writer", lockstep)),
         status_writer(participant, dds::kDriveStatusTopic, "drive_status_writer"),
         cmd_reader(participant, dds::kDriveCommandTopic,
-                   cyclicProfile("drive_command", "reader", lockstep), onData()),
+                   cyclicProfile("drive_command", "reader", lockstep)),
         op_reader(participant, dds::kOperatorCommandTopic, "operator_command_reader"),
         sup_reader(participant, dds::kSupervisorStateTopic, "supervisor_state_reader"),
         guard(limitsFrom(mech, c)) {
@@ -121,37 +119,6 @@ struct SimGatewayNode::Impl {
     cmd.torque().reserve(kin::kMaxJoints);
     period_ns = static_cast<long long>(std::llround(cfg.period * 1e9));
     status_every = std::max<long long>(1, std::llround(cfg.status_period / cfg.period));
-  }
-
-  dds::EndpointCallbacks onData() {
-    dds::EndpointCallbacks cb;
-    cb.on_data_available = [this] {
-      std::lock_guard<std::mutex> lock(mutex);
-      if (running) onCommands();  // before run() and after it, samples wait in the reader
-    };
-    return cb;
-  }
-
-  // On the thread that received the drive_command, with `mutex` held: the command is taken
-  // (and its latency measured) when it arrives, not when the cycle thread next wakes. In
-  // lock-step the command for this cycle ends it right here. cmd_reader is taken only here:
-  // this callback holds its lock while it waits for `mutex`, so the cycle thread must not.
-  void onCommands() {
-    fresh_command = drainCommands() || fresh_command;
-    if (lockstep && command_seen_for_cycle && !atMaxCycles()) endCycle();
-  }
-
-  bool atMaxCycles() const {
-    return max_cycles != 0 && static_cast<long long>(cycle) >= max_cycles;
-  }
-
-  // The operator's and supervisor's latest word, then the torque selection and cycle k+1.
-  void endCycle() {
-    pollOperator();
-    pollSupervisor();
-    advance(fresh_command);
-    fresh_command = false;
-    last_advance_ns = monotonicNs();
   }
 
   msg::DriveState driveState(int k) const {
@@ -299,11 +266,6 @@ struct SimGatewayNode::Impl {
   model::Mechanism m;
   SimGatewayConfig cfg;
   bool lockstep;
-  // Before the reader: its callback may fire as soon as it exists.
-  std::mutex mutex;            ///< the cycle's state; the command callback and run() take it
-  bool running = false;        ///< the callback works only while run() runs
-  bool fresh_command = false;  ///< a valid command came in during this cycle
-  long long max_cycles = 0, last_advance_ns = 0;
   dds::Participant participant;
   dds::Writer<msg::JointState> js_writer;
   dds::Writer<msg::DriveStatus> status_writer;
@@ -337,44 +299,43 @@ SimGatewayNode::~SimGatewayNode() = default;
 
 int SimGatewayNode::run(const std::atomic<bool>& stop, long long max_cycles) {
   Impl& s = *impl_;
-  {
-    std::lock_guard<std::mutex> lock(s.mutex);
-    s.max_cycles = max_cycles;
-    s.publishJointState();
-    s.publishStatus();
-    s.stepPlant();
-    s.last_advance_ns = monotonicNs();
-    s.running = true;
-  }
-  const auto timeout_ns = static_cast<long long>(s.cfg.lockstep_timeout * 1e9);
+  s.publishJointState();
+  s.publishStatus();
+  s.stepPlant();
   long long deadline = monotonicNs() + s.period_ns;
-  while (!stop.load()) {
+  const auto timeout_ns = static_cast<long long>(s.cfg.lockstep_timeout * 1e9);
+  while (!stop.load() && (max_cycles == 0 || static_cast<long long>(s.cycle) < max_cycles)) {
+    bool fresh = false;
     if (s.lockstep) {
-      // Commands end their cycles on the callback; this thread ends a cycle whose command has
-      // not come within the timeout (and notices stop and max_cycles within 50 ms).
-      long long wake = 0;
-      {
-        std::lock_guard<std::mutex> lock(s.mutex);
-        if (s.atMaxCycles()) break;
-        if (monotonicNs() - s.last_advance_ns >= timeout_ns) s.endCycle();
-        wake = s.last_advance_ns + timeout_ns;
+      // Advance when the command for this cycle is in, or after the timeout.
+      const long long until = monotonicNs() + timeout_ns;
+      while (!stop.load()) {
+        fresh = s.drainCommands() || fresh;
+        if (s.command_seen_for_cycle) break;
+        const long long left = until - monotonicNs();
+        if (left <= 0) break;
+        s.cmd_reader.wait(std::chrono::nanoseconds(std::min(left, 50'000'000LL)));
       }
-      sleepUntil(std::min(wake, monotonicNs() + 50'000'000LL));
     } else {
-      // Commands are taken as they come (callback); the cycle ends at its absolute deadline.
-      sleepUntil(deadline);
-      {
-        std::lock_guard<std::mutex> lock(s.mutex);
-        if (s.atMaxCycles()) break;
-        s.endCycle();
+      // Take commands as they come until the cycle's absolute deadline.
+      while (true) {
+        fresh = s.drainCommands() || fresh;
+        const long long left = deadline - monotonicNs();
+        if (left <= 0) break;
+        if (s.command_seen_for_cycle) {
+          sleepUntil(deadline);
+          break;
+        }
+        s.cmd_reader.wait(std::chrono::nanoseconds(left));
       }
       deadline += s.period_ns;
       // A machine that fell far behind (e.g. a debugger stop) restarts the schedule.
       if (monotonicNs() - deadline > 100 * s.period_ns) deadline = monotonicNs() + s.period_ns;
     }
+    s.pollOperator();
+    s.pollSupervisor();
+    s.advance(fresh);
   }
-  std::lock_guard<std::mutex> lock(s.mutex);
-  s.running = false;
   s.tau_applied.setZero();
   s.publishStatus();
   return 0;

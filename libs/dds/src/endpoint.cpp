@@ -55,21 +55,16 @@ class ReaderListener : public DataReaderListener {
     if (cb_.on_liveliness_changed)
       cb_.on_liveliness_changed(info.alive_count, info.not_alive_count);
   }
-  void on_data_available(DataReader*) override {
-    if (cb_.on_data_available) cb_.on_data_available();
-  }
 
  private:
   EndpointStatus& s_;
   EndpointCallbacks& cb_;
 };
 
-StatusMask listenerMask(bool data_available = false) {
-  StatusMask m = StatusMask::publication_matched()
-                 << StatusMask::subscription_matched() << StatusMask::offered_deadline_missed()
-                 << StatusMask::requested_deadline_missed() << StatusMask::liveliness_changed();
-  if (data_available) m << StatusMask::data_available();
-  return m;
+StatusMask listenerMask() {
+  return StatusMask::publication_matched()
+         << StatusMask::subscription_matched() << StatusMask::offered_deadline_missed()
+         << StatusMask::requested_deadline_missed() << StatusMask::liveliness_changed();
 }
 
 }  // namespace
@@ -134,9 +129,8 @@ ReaderBase::ReaderBase(Participant& p, const std::string& topic, const std::stri
   p.requireReaderProfile(profile);
   Topic* t = p.topic(topic, makeTypeSupport(type));
   impl_->subscriber = p.subscriber();
-  impl_->reader = p.subscriber()->create_datareader_with_profile(
-      t, profile, &impl_->listener,
-      listenerMask(static_cast<bool>(impl_->callbacks.on_data_available)));
+  impl_->reader =
+      p.subscriber()->create_datareader_with_profile(t, profile, &impl_->listener, listenerMask());
   if (impl_->reader == nullptr) {
     throw DdsError("cannot create a reader on " + topic + " with profile '" + profile + "'");
   }

@@ -22,11 +22,6 @@ struct EndpointCallbacks {
   std::function<void()> on_deadline_missed;
   std::function<void(int alive, int not_alive)> on_liveliness_changed;
   std::function<void(int matched)> on_matched;
-  /// Readers: a sample arrived. Called on the Fast DDS thread that received it, with the
-  /// reader's own lock held: take() from this reader is the intended use; taking from another
-  /// reader that also has this callback can deadlock. Lets a node run its cycle without the
-  /// hand-off to a waiting thread (one futex wake and context switch less per hop).
-  std::function<void()> on_data_available;
 };
 
 }  // namespace pkm::dds
