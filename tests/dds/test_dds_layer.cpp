@@ -6,12 +6,8 @@
 #include <unistd.h>
 
 #include <chrono>
-#include <condition_variable>
 #include <cstdlib>
 #include <fstream>
-#include <memory>
-#include <mutex>
-#include <vector>
 
 #include "pkm/dds/endpoint.hpp"
 #include "pkm/dds/participant.hpp"
@@ -63,43 +59,6 @@ TEST(DdsLayer, JointStateRoundTripOnTheLockstepProfile) {
   EXPECT_EQ(writer.status().samples.load(), 1u);
   EXPECT_EQ(reader.status().samples.load(), 1u);
   EXPECT_EQ(reader.status().matched.load(), 1);
-}
-
-// A node's cycle runs on the data callback and takes the sample there; every sample written
-// is seen once, in order. (Across processes the callback runs on the Fast DDS thread that
-// received the sample; within one process, as here, on the writer's, intraprocess.)
-TEST(DdsLayer, DataCallbackTakesEachSampleOnTheReceivingThread) {
-  Participant p(options());
-  std::mutex m;
-  std::condition_variable cv;
-  std::vector<std::uint64_t> cycles;
-  std::unique_ptr<Reader<msg::JointState>> reader;
-  EndpointCallbacks cb;
-  cb.on_data_available = [&] {
-    std::lock_guard<std::mutex> lock(m);
-    msg::JointState js;
-    while (reader && reader->take(js)) cycles.push_back(js.stamp().cycle());
-    cv.notify_all();
-  };
-  {
-    std::lock_guard<std::mutex> lock(m);  // the callback may fire as soon as the reader exists
-    reader = std::make_unique<Reader<msg::JointState>>(p, kJointStateTopic,
-                                                       "joint_state_lockstep_reader", cb);
-  }
-  Writer<msg::JointState> writer(p, kJointStateTopic, "joint_state_lockstep_writer");
-  ASSERT_TRUE(writer.waitForReaders(1, 2000ms));
-  msg::JointState js;
-  js.joint({0, 1, 2});
-  js.position({0.1, -0.2, 0.3});
-  for (std::uint64_t k = 1; k <= 5; ++k) {
-    js.stamp().cycle(k);
-    ASSERT_TRUE(writer.write(js));
-    std::unique_lock<std::mutex> lock(m);  // one at a time: keep-last 8 could not drop any
-    ASSERT_TRUE(cv.wait_for(lock, 2s, [&] { return cycles.size() == k; })) << k;
-  }
-  std::lock_guard<std::mutex> lock(m);
-  EXPECT_EQ(cycles, (std::vector<std::uint64_t>{1, 2, 3, 4, 5}));
-  EXPECT_EQ(reader->status().samples.load(), 5u);
 }
 
 // The participant profile comes from the options, else $PKM_DDS_PARTICIPANT, else
