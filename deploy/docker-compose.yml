@@ -8,10 +8,10 @@
 #
 # Networking: host networking and the host's IPC namespace. With network_mode: host the
 # participants see each other (and the host's pkm CLI) by plain multicast discovery, exactly as
-# processes on the host do. Fast DDS then considers them on the same host and prefers its
-# shared-memory transport, which works only if /dev/shm is shared: hence ipc: host. (The
-# alternative, a bridge network, needs SHM disabled in the participant profile so that Fast DDS
-# falls back to UDP, and the host then sees the stack only through the bridge.)
+# processes on the host do. pkm_participant talks UDP only, so that is all they need; ipc: host
+# is kept so that a site profile that turns Fast DDS's shared memory back on (it is faster on
+# paper, but a killed process can abort its peers: see the profiles file) still works, since
+# that transport needs the host's /dev/shm.
 #
 # Real time: as `pkm launch sim`, the gateway, estimator and controller run at SCHED_FIFO 80
 # and the supervisor at 70, with memory locked (SYS_NICE, IPC_LOCK, rtprio and memlock limits).

@@ -3,9 +3,25 @@
      _lockstep for the lock-step simulation); QoS is changed here, not in code. -->
 <dds xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
   <profiles>
+    <!-- UDP only, and no data-sharing on any endpoint (data_sharing OFF below). Fast DDS 2.9's
+         shared-memory transport and data-sharing put process-shared mutexes in /dev/shm: a
+         process killed while it holds one (kill -9, a crash) makes every peer that next takes
+         it throw after 1 s ("Interprocess mutex timeout when locking"), uncaught on a Fast DDS
+         thread, so the peer aborts. Measured here: the supervisor, and once the test
+         process, died that way in 2 of 18 kill -9 test runs. Over UDP a dead peer is only
+         silent. Lock-step throughput was also higher (3 200-3 250 against 2 880-3 080
+         simulated cycles/s): the builtin transports send each sample over both. -->
+    <transport_descriptors>
+      <transport_descriptor>
+        <transport_id>pkm_udp</transport_id>
+        <type>UDPv4</type>
+      </transport_descriptor>
+    </transport_descriptors>
     <!-- Participant lease 2 s (default 20 s) so that a killed process is unmatched quickly. -->
     <participant profile_name="pkm_participant" is_default_profile="true">
       <rtps>
+        <userTransports><transport_id>pkm_udp</transport_id></userTransports>
+        <useBuiltinTransports>false</useBuiltinTransports>
         <builtin>
           <discovery_config>
             <leaseDuration><sec>2</sec></leaseDuration>
@@ -18,6 +34,7 @@
     <data_writer profile_name="joint_state_writer">
       <topic><historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos></topic>
       <qos>
+        <data_sharing><kind>OFF</kind></data_sharing>
         <reliability><kind>BEST_EFFORT</kind></reliability>
         <durability><kind>VOLATILE</kind></durability>
         <deadline><period><nanosec>3000000</nanosec></period></deadline>
@@ -27,6 +44,7 @@
     <data_reader profile_name="joint_state_reader">
       <topic><historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos></topic>
       <qos>
+        <data_sharing><kind>OFF</kind></data_sharing>
         <reliability><kind>BEST_EFFORT</kind></reliability>
         <durability><kind>VOLATILE</kind></durability>
         <deadline><period><nanosec>3000000</nanosec></period></deadline>
@@ -42,6 +60,7 @@
     <data_writer profile_name="joint_state_lockstep_writer">
       <topic><historyQos><kind>KEEP_LAST</kind><depth>8</depth></historyQos></topic>
       <qos>
+        <data_sharing><kind>OFF</kind></data_sharing>
         <reliability><kind>BEST_EFFORT</kind></reliability>
         <durability><kind>VOLATILE</kind></durability>
         <liveliness><kind>AUTOMATIC</kind><lease_duration><nanosec>100000000</nanosec></lease_duration><announcement_period><nanosec>50000000</nanosec></announcement_period></liveliness>
@@ -50,6 +69,7 @@
     <data_reader profile_name="joint_state_lockstep_reader">
       <topic><historyQos><kind>KEEP_LAST</kind><depth>8</depth></historyQos></topic>
       <qos>
+        <data_sharing><kind>OFF</kind></data_sharing>
         <reliability><kind>BEST_EFFORT</kind></reliability>
         <durability><kind>VOLATILE</kind></durability>
         <liveliness><kind>AUTOMATIC</kind><lease_duration><nanosec>100000000</nanosec></lease_duration></liveliness>
@@ -59,6 +79,7 @@
     <data_writer profile_name="ee_state_writer">
       <topic><historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos></topic>
       <qos>
+        <data_sharing><kind>OFF</kind></data_sharing>
         <reliability><kind>BEST_EFFORT</kind></reliability>
         <durability><kind>VOLATILE</kind></durability>
         <deadline><period><nanosec>3000000</nanosec></period></deadline>
@@ -68,6 +89,7 @@
     <data_reader profile_name="ee_state_reader">
       <topic><historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos></topic>
       <qos>
+        <data_sharing><kind>OFF</kind></data_sharing>
         <reliability><kind>BEST_EFFORT</kind></reliability>
         <durability><kind>VOLATILE</kind></durability>
         <deadline><period><nanosec>3000000</nanosec></period></deadline>
@@ -83,6 +105,7 @@
     <data_writer profile_name="ee_state_lockstep_writer">
       <topic><historyQos><kind>KEEP_LAST</kind><depth>8</depth></historyQos></topic>
       <qos>
+        <data_sharing><kind>OFF</kind></data_sharing>
         <reliability><kind>BEST_EFFORT</kind></reliability>
         <durability><kind>VOLATILE</kind></durability>
         <liveliness><kind>AUTOMATIC</kind><lease_duration><nanosec>100000000</nanosec></lease_duration><announcement_period><nanosec>50000000</nanosec></announcement_period></liveliness>
@@ -91,6 +114,7 @@
     <data_reader profile_name="ee_state_lockstep_reader">
       <topic><historyQos><kind>KEEP_LAST</kind><depth>8</depth></historyQos></topic>
       <qos>
+        <data_sharing><kind>OFF</kind></data_sharing>
         <reliability><kind>BEST_EFFORT</kind></reliability>
         <durability><kind>VOLATILE</kind></durability>
         <liveliness><kind>AUTOMATIC</kind><lease_duration><nanosec>100000000</nanosec></lease_duration></liveliness>
@@ -100,6 +124,7 @@
     <data_writer profile_name="drive_command_writer">
       <topic><historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos></topic>
       <qos>
+        <data_sharing><kind>OFF</kind></data_sharing>
         <reliability><kind>BEST_EFFORT</kind></reliability>
         <durability><kind>VOLATILE</kind></durability>
         <deadline><period><nanosec>3000000</nanosec></period></deadline>
@@ -109,6 +134,7 @@
     <data_reader profile_name="drive_command_reader">
       <topic><historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos></topic>
       <qos>
+        <data_sharing><kind>OFF</kind></data_sharing>
         <reliability><kind>BEST_EFFORT</kind></reliability>
         <durability><kind>VOLATILE</kind></durability>
         <deadline><period><nanosec>3000000</nanosec></period></deadline>
@@ -124,6 +150,7 @@
     <data_writer profile_name="drive_command_lockstep_writer">
       <topic><historyQos><kind>KEEP_LAST</kind><depth>8</depth></historyQos></topic>
       <qos>
+        <data_sharing><kind>OFF</kind></data_sharing>
         <reliability><kind>BEST_EFFORT</kind></reliability>
         <durability><kind>VOLATILE</kind></durability>
         <liveliness><kind>AUTOMATIC</kind><lease_duration><nanosec>100000000</nanosec></lease_duration><announcement_period><nanosec>50000000</nanosec></announcement_period></liveliness>
@@ -132,6 +159,7 @@
     <data_reader profile_name="drive_command_lockstep_reader">
       <topic><historyQos><kind>KEEP_LAST</kind><depth>8</depth></historyQos></topic>
       <qos>
+        <data_sharing><kind>OFF</kind></data_sharing>
         <reliability><kind>BEST_EFFORT</kind></reliability>
         <durability><kind>VOLATILE</kind></durability>
         <liveliness><kind>AUTOMATIC</kind><lease_duration><nanosec>100000000</nanosec></lease_duration></liveliness>
@@ -141,6 +169,7 @@
     <data_writer profile_name="drive_status_writer">
       <topic><historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos></topic>
       <qos>
+        <data_sharing><kind>OFF</kind></data_sharing>
         <reliability><kind>RELIABLE</kind></reliability>
         <durability><kind>TRANSIENT_LOCAL</kind></durability>
         <liveliness><kind>AUTOMATIC</kind><lease_duration><nanosec>100000000</nanosec></lease_duration><announcement_period><nanosec>50000000</nanosec></announcement_period></liveliness>
@@ -149,6 +178,7 @@
     <data_reader profile_name="drive_status_reader">
       <topic><historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos></topic>
       <qos>
+        <data_sharing><kind>OFF</kind></data_sharing>
         <reliability><kind>RELIABLE</kind></reliability>
         <durability><kind>TRANSIENT_LOCAL</kind></durability>
         <liveliness><kind>AUTOMATIC</kind><lease_duration><nanosec>100000000</nanosec></lease_duration></liveliness>
@@ -158,6 +188,7 @@
     <data_writer profile_name="trajectory_writer">
       <topic><historyQos><kind>KEEP_LAST</kind><depth>4</depth></historyQos></topic>
       <qos>
+        <data_sharing><kind>OFF</kind></data_sharing>
         <reliability><kind>RELIABLE</kind></reliability>
         <durability><kind>TRANSIENT_LOCAL</kind></durability>
       </qos>
@@ -165,6 +196,7 @@
     <data_reader profile_name="trajectory_reader">
       <topic><historyQos><kind>KEEP_LAST</kind><depth>4</depth></historyQos></topic>
       <qos>
+        <data_sharing><kind>OFF</kind></data_sharing>
         <reliability><kind>RELIABLE</kind></reliability>
         <durability><kind>TRANSIENT_LOCAL</kind></durability>
       </qos>
@@ -173,6 +205,7 @@
     <data_writer profile_name="supervisor_state_writer">
       <topic><historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos></topic>
       <qos>
+        <data_sharing><kind>OFF</kind></data_sharing>
         <reliability><kind>RELIABLE</kind></reliability>
         <durability><kind>TRANSIENT_LOCAL</kind></durability>
         <deadline><period><nanosec>500000000</nanosec></period></deadline>
@@ -182,6 +215,7 @@
     <data_reader profile_name="supervisor_state_reader">
       <topic><historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos></topic>
       <qos>
+        <data_sharing><kind>OFF</kind></data_sharing>
         <reliability><kind>RELIABLE</kind></reliability>
         <durability><kind>TRANSIENT_LOCAL</kind></durability>
         <deadline><period><nanosec>500000000</nanosec></period></deadline>
@@ -192,6 +226,7 @@
     <data_writer profile_name="singularity_writer">
       <topic><historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos></topic>
       <qos>
+        <data_sharing><kind>OFF</kind></data_sharing>
         <reliability><kind>BEST_EFFORT</kind></reliability>
         <durability><kind>VOLATILE</kind></durability>
       </qos>
@@ -199,6 +234,7 @@
     <data_reader profile_name="singularity_reader">
       <topic><historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos></topic>
       <qos>
+        <data_sharing><kind>OFF</kind></data_sharing>
         <reliability><kind>BEST_EFFORT</kind></reliability>
         <durability><kind>VOLATILE</kind></durability>
       </qos>
@@ -207,6 +243,7 @@
     <data_writer profile_name="operator_command_writer">
       <topic><historyQos><kind>KEEP_LAST</kind><depth>16</depth></historyQos></topic>
       <qos>
+        <data_sharing><kind>OFF</kind></data_sharing>
         <reliability><kind>RELIABLE</kind></reliability>
         <durability><kind>VOLATILE</kind></durability>
       </qos>
@@ -214,6 +251,7 @@
     <data_reader profile_name="operator_command_reader">
       <topic><historyQos><kind>KEEP_LAST</kind><depth>16</depth></historyQos></topic>
       <qos>
+        <data_sharing><kind>OFF</kind></data_sharing>
         <reliability><kind>RELIABLE</kind></reliability>
         <durability><kind>VOLATILE</kind></durability>
       </qos>
@@ -222,6 +260,7 @@
     <data_writer profile_name="controller_status_writer">
       <topic><historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos></topic>
       <qos>
+        <data_sharing><kind>OFF</kind></data_sharing>
         <reliability><kind>BEST_EFFORT</kind></reliability>
         <durability><kind>VOLATILE</kind></durability>
       </qos>
@@ -229,6 +268,7 @@
     <data_reader profile_name="controller_status_reader">
       <topic><historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos></topic>
       <qos>
+        <data_sharing><kind>OFF</kind></data_sharing>
         <reliability><kind>BEST_EFFORT</kind></reliability>
         <durability><kind>VOLATILE</kind></durability>
       </qos>
@@ -237,6 +277,7 @@
     <data_writer profile_name="monitor_writer">
       <topic><historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos></topic>
       <qos>
+        <data_sharing><kind>OFF</kind></data_sharing>
         <reliability><kind>BEST_EFFORT</kind></reliability>
         <durability><kind>VOLATILE</kind></durability>
       </qos>
@@ -244,6 +285,7 @@
     <data_reader profile_name="monitor_reader">
       <topic><historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos></topic>
       <qos>
+        <data_sharing><kind>OFF</kind></data_sharing>
         <reliability><kind>BEST_EFFORT</kind></reliability>
         <durability><kind>VOLATILE</kind></durability>
       </qos>

@@ -60,7 +60,8 @@ TEST(Deploy, DockerComposeRunsEveryServiceFromOneImageWithTheRepoProfiles) {
     EXPECT_TRUE(fs::exists(kDeploy / key(s, "build")["context"].as<std::string>() /
                            key(s, "build")["dockerfile"].as<std::string>()));
     EXPECT_EQ(key(s, "network_mode").as<std::string>(), "host") << name;
-    EXPECT_EQ(key(s, "ipc").as<std::string>(), "host") << name << ": SHM needs the host's /dev/shm";
+    EXPECT_EQ(key(s, "ipc").as<std::string>(), "host")
+        << name << ": a site profile with Fast DDS shared memory needs the host's /dev/shm";
     const YAML::Node cmd = key(s, "command");
     ASSERT_TRUE(cmd.IsSequence()) << name;
     EXPECT_EQ(cmd[0].as<std::string>(), exe);

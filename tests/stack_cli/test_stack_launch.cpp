@@ -159,11 +159,45 @@ TEST(StackLaunch, WhenTheGatewayDiesTheStackIsStopped) {
   expectAllGone(fake.servicePids());
 }
 
+// The data-sharing segments (/dev/shm/fast_datasharing_<GUID prefix>_<entity>) of one
+// process: bytes 4-5 of the prefix hold the low 16 bits of its pid.
+int dataSharingSegmentsOf(pid_t pid) {
+  char tag[16];
+  std::snprintf(tag, sizeof tag, ".%02x.%02x.", pid & 0xff, (pid >> 8) & 0xff);
+  int n = 0;
+  for (const auto& e : fs::directory_iterator("/dev/shm")) {
+    const std::string name = e.path().filename().string();
+    if (name.rfind("fast_datasharing_01.0f.", 0) == 0 && name.substr(28, 7) == tag) ++n;
+  }
+  return n;
+}
+
 TEST(StackLaunch, AServiceThatIgnoresSignalsIsKilledAfterTheGraceAndShmIsCleaned) {
   FakeInstall fake;
-  test::Child launch(fake.launch({"--grace", "0.5"}), fake.env({"PKM_FAKE_STUBBORN=controller"}));
+  // pkm's profiles turn data-sharing off; a site profile may turn it on (AUTO), and then the
+  // launcher must clean up after a process it had to kill.
+  std::string xml;
+  {
+    std::ifstream in(PKM_PROFILES);
+    std::stringstream ss;
+    ss << in.rdbuf();
+    xml = ss.str();
+  }
+  const std::string off = "<data_sharing><kind>OFF</kind></data_sharing>";
+  ASSERT_NE(xml.find(off), std::string::npos);
+  for (auto at = xml.find(off); at != std::string::npos; at = xml.find(off, at)) {
+    xml.replace(at, off.size(), "<data_sharing><kind>AUTOMATIC</kind></data_sharing>");
+  }
+  const fs::path profiles = fake.root / "data-sharing-profiles.xml";
+  std::ofstream(profiles) << xml;
+  test::Child launch(fake.launch({"--grace", "0.5"}, profiles.string()),
+                     fake.env({"PKM_FAKE_STUBBORN=controller"}));
   ASSERT_TRUE(launch.readUntil("[launch] stack up", kSafety)) << launch.out() << launch.err();
   const auto pids = fake.servicePids();
+  std::ifstream in(fake.pids / "controller.pid");
+  pid_t controller = 0;
+  ASSERT_TRUE(in >> controller);
+  ASSERT_GT(dataSharingSegmentsOf(controller), 0) << "the controller's writers use no data-sharing";
   ASSERT_EQ(kill(launch.pid(), SIGINT), 0);
   const int status = launch.wait(kSafety);
   ASSERT_TRUE(WIFEXITED(status));
@@ -173,18 +207,7 @@ TEST(StackLaunch, AServiceThatIgnoresSignalsIsKilledAfterTheGraceAndShmIsCleaned
       << launch.err();
   EXPECT_NE(launch.out().find("fastdds shm clean"), std::string::npos) << launch.out();
   expectAllGone(pids);
-  // No data-sharing segment of the killed controller is left (the GUID prefix holds the low
-  // 16 bits of its pid in bytes 4-5).
-  std::ifstream in(fake.pids / "controller.pid");
-  pid_t controller = 0;
-  ASSERT_TRUE(in >> controller);
-  char tag[16];
-  std::snprintf(tag, sizeof tag, ".%02x.%02x.", controller & 0xff, (controller >> 8) & 0xff);
-  for (const auto& e : fs::directory_iterator("/dev/shm")) {
-    const std::string name = e.path().filename().string();
-    if (name.rfind("fast_datasharing_01.0f.", 0) != 0) continue;
-    EXPECT_NE(name.substr(28, 7), tag) << name << " of the killed controller is left";
-  }
+  EXPECT_EQ(dataSharingSegmentsOf(controller), 0) << "segments of the killed controller are left";
 }
 
 TEST(StackLaunch, KillingPkmItselfLeavesNoOrphans) {
