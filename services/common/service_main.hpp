@@ -58,4 +58,9 @@ int runService(const char* name, int argc, char** argv, const std::set<std::stri
 /// Monotonic clock, ns.
 long long monotonicNs();
 
+/// How long a watched peer may go without a sample before it counts as lost when liveliness
+/// does not say it is alive (dds::writersAlive): three of the supervisor's 10 Hz heartbeats,
+/// and above the sim gateway's 0.2 s lock-step timeout.
+inline constexpr long long kPeerSilenceNs = 300'000'000LL;
+
 }  // namespace pkm::svc

@@ -83,7 +83,9 @@ struct ControllerNode::Impl {
 
   void pollSupervisor() {
     // Without a live supervisor nothing moves (its liveliness, not only its last sample).
-    if (have_supervisor && sup_reader.status().alive_peers.load() == 0) mode = msg::MODE_ESTOP;
+    if (have_supervisor && !dds::writersAlive(sup_reader.status(), kPeerSilenceNs)) {
+      mode = msg::MODE_ESTOP;
+    }
     while (sup_reader.take(sup)) {
       if (static_cast<std::uint32_t>(sup.mode()) > static_cast<std::uint32_t>(msg::MODE_FAULT)) {
         sup_reader.countRejected();

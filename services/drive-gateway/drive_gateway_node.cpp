@@ -373,7 +373,7 @@ struct DriveGatewayNode::Impl {
   }
 
   void pollSupervisor() {
-    if (gate.onSupervisorAlive(sup_reader.status().alive_peers.load() > 0)) {
+    if (gate.onSupervisorAlive(dds::writersAlive(sup_reader.status(), kPeerSilenceNs))) {
       status_due = true;
       log.push(Level::kError, "supervisor lost (liveliness): drives quick-stopped", cycle);
     }

@@ -205,7 +205,7 @@ struct SimGatewayNode::Impl {
   }
 
   void pollSupervisor() {
-    if (gate.onSupervisorAlive(sup_reader.status().alive_peers.load() > 0)) {
+    if (gate.onSupervisorAlive(dds::writersAlive(sup_reader.status(), kPeerSilenceNs))) {
       reason = gate.reason();
       status_due = true;
       log.push(Level::kError, reason, cycle);

@@ -57,27 +57,14 @@ const char* modeName(msg::Mode m) {
   return "?";
 }
 
-// A peer watched through the liveliness of one of its writers.
-// Alive while its writers' liveliness is asserted, or while its samples keep arriving
-// (liveliness can lag behind the first samples at start-up on a loaded machine).
+// A peer watched through one of its writers: alive while its liveliness is asserted or its
+// samples keep arriving (dds::writersAlive).
 struct Peer {
   const char* name;
   const dds::ReaderBase* reader;
   bool seen = false;
   bool reported = false;  ///< its loss is in the reason already
-  std::uint64_t last_samples = 0;
-  long long last_sample_ns = 0;
-  void sampleClock(long long now_ns) {
-    const std::uint64_t n = reader->status().samples.load();
-    if (n != last_samples) {
-      last_samples = n;
-      last_sample_ns = now_ns;
-    }
-  }
-  bool alive() const {
-    return reader->status().alive_peers.load() > 0 ||
-           (last_sample_ns != 0 && monotonicNs() - last_sample_ns < 300'000'000LL);
-  }
+  bool alive() const { return dds::writersAlive(reader->status(), kPeerSilenceNs); }
 };
 }  // namespace
 
@@ -228,8 +215,6 @@ struct SupervisorNode::Impl {
   // the controller (no ee_state, no command), and whichever the watch notices first, the
   // reason ends up with both. After a reset, a peer still gone stops the stack again.
   void watchPeers() {
-    const long long now = monotonicNs();
-    for (Peer& p : peers) p.sampleClock(now);
     const bool was_stopped = stopped();
     std::string lost;
     for (Peer& p : peers) {

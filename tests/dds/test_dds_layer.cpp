@@ -108,6 +108,59 @@ TEST(DdsLayer, LivelinessIsReportedOnEveryCyclicProfile) {
   }
 }
 
+// The peer watch's rule (writersAlive): alive while liveliness says so or while samples keep
+// coming within the silence window.
+TEST(DdsLayer, WritersAliveByLivelinessOrBySamplesWithinTheWindow) {
+  const long long ms = 1'000'000, now = 10'000 * ms, silence = 300 * ms;
+  EndpointStatus s;
+  EXPECT_FALSE(writersAlive(s, now, silence)) << "nothing heard yet";
+  s.alive_peers = 1;
+  EXPECT_TRUE(writersAlive(s, now, silence)) << "liveliness says alive, no sample yet";
+  s.alive_peers = 0;
+  s.last_sample_ns = now - 100 * ms;
+  EXPECT_TRUE(writersAlive(s, now, silence)) << "samples coming, liveliness says not alive";
+  s.last_sample_ns = now - 300 * ms;
+  EXPECT_FALSE(writersAlive(s, now, silence)) << "silent for the whole window";
+  s.alive_peers = -1;  // Fast DDS's count can go below zero around a restart
+  s.last_sample_ns = now - 1 * ms;
+  EXPECT_TRUE(writersAlive(s, now, silence));
+  s.last_sample_ns = now - 1000 * ms;
+  EXPECT_FALSE(writersAlive(s, now, silence));
+}
+
+// Over real DDS: taken samples are stamped on the steady clock, and a writer whose process
+// goes is lost once its liveliness has lapsed and the window since its last sample has passed.
+TEST(DdsLayer, AWriterThatGoesIsLostOnceItsLivelinessAndTheWindowHaveLapsed) {
+  ParticipantOptions wo = options(), ro = options();
+  wo.name = "test_dds_writer";
+  ro.name = "test_dds_reader";
+  Participant pr(ro);
+  Reader<msg::SupervisorState> reader(pr, kSupervisorStateTopic, "supervisor_state_reader");
+  const long long window = 200'000'000;  // 0.2 s
+  {
+    Participant pw(wo);
+    Writer<msg::SupervisorState> writer(pw, kSupervisorStateTopic, "supervisor_state_writer");
+    ASSERT_TRUE(writer.waitForReaders(1, 5000ms));
+    msg::SupervisorState st;
+    st.mode(msg::MODE_READY);
+    ASSERT_TRUE(writer.write(st));
+    msg::SupervisorState got;
+    const long long before = steadyNowNs();
+    ASSERT_TRUE(receive(reader, got));
+    EXPECT_GE(reader.status().last_sample_ns.load(), before);
+    EXPECT_LE(reader.status().last_sample_ns.load(), steadyNowNs());
+    EXPECT_TRUE(writersAlive(reader.status(), window));
+  }
+  bool lost = false;
+  for (int i = 0; i < 500 && !lost; ++i) {  // up to 5 s (liveliness lease 0.1 s)
+    reader.wait(10ms);
+    lost = !writersAlive(reader.status(), window);
+  }
+  ASSERT_TRUE(lost) << "a writer gone for 5 s still counts as alive";
+  EXPECT_LE(reader.status().alive_peers.load(), 0);
+  EXPECT_GE(steadyNowNs() - reader.status().last_sample_ns.load(), window);
+}
+
 TEST(DdsLayer, TransientLocalStateReachesLateReader) {
   Participant p(options());
   Writer<msg::SupervisorState> writer(p, kSupervisorStateTopic, "supervisor_state_writer");

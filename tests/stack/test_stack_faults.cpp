@@ -93,7 +93,7 @@ TEST(StackFaults, KilledControllerIsCaughtByTheWatchdogAndTheStackRecovers) {
   ASSERT_TRUE(enabled) << stack.logs();
   const double rms = runCircle(stack, 12, 1.0, 2.0);
   EXPECT_GT(rms, 0.0);
-  EXPECT_LT(rms, 1e-3);
+  EXPECT_LT(rms, 1e-3) << stack.logs();
 }
 
 TEST(StackFaults, KilledEstimatorStopsTheStackAndSaysWhy) {

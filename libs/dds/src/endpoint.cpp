@@ -1,5 +1,6 @@
 #include "pkm/dds/endpoint.hpp"
 
+#include <chrono>
 #include <thread>
 
 #include <fastdds/dds/core/status/StatusMask.hpp>
@@ -145,6 +146,7 @@ bool ReaderBase::takeRaw(void* out) {
   while (impl_->reader->take_next_sample(out, &info) == ReturnCode_t::RETCODE_OK) {
     if (info.valid_data) {
       ++impl_->status.samples;
+      impl_->status.last_sample_ns = steadyNowNs();
       return true;
     }
   }
@@ -164,6 +166,22 @@ void ReaderBase::countRejected() {
 
 const EndpointStatus& ReaderBase::status() const {
   return impl_->status;
+}
+
+long long steadyNowNs() {
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(
+             std::chrono::steady_clock::now().time_since_epoch())
+      .count();
+}
+
+bool writersAlive(const EndpointStatus& s, long long now_ns, long long max_silence_ns) {
+  if (s.alive_peers.load() > 0) return true;
+  const long long last = s.last_sample_ns.load();
+  return last != 0 && now_ns - last < max_silence_ns;
+}
+
+bool writersAlive(const EndpointStatus& s, long long max_silence_ns) {
+  return writersAlive(s, steadyNowNs(), max_silence_ns);
 }
 
 }  // namespace pkm::dds

@@ -16,7 +16,25 @@ struct EndpointStatus {
   std::atomic<std::int32_t> matched{0};      ///< currently matched peers
   std::atomic<std::uint64_t> samples{0};     ///< written or taken
   std::atomic<std::uint64_t> rejected{0};    ///< taken but rejected by the node
+  /// Readers: steady-clock ns of the last valid sample taken (0: none yet).
+  std::atomic<long long> last_sample_ns{0};
 };
+
+/// Whether a reader's writers are alive, for a node that watches a peer through them: their
+/// liveliness says so, or a sample came within max_silence_ns. Fast DDS 2.9's alive_count
+/// alone is wrong around a restarted peer, both ways seen here with a restarted controller:
+/// - the report that a newly matched writer is alive can be lost for good, although its
+///   samples arrive (its supervisor_state reader stayed at alive_count 0, Fast DDS's own
+///   status included, and it held ESTOP);
+/// - when the killed predecessor's writer is unmatched (participant lease), alive_count drops
+///   to 0 although the new writer is alive (the supervisor then refused every reset).
+/// A peer that dies is therefore lost once its liveliness lapses and its last sample is
+/// max_silence_ns old.
+bool writersAlive(const EndpointStatus& s, long long now_ns, long long max_silence_ns);
+/// The same, now.
+bool writersAlive(const EndpointStatus& s, long long max_silence_ns);
+/// The steady clock of last_sample_ns, in ns.
+long long steadyNowNs();
 
 struct EndpointCallbacks {
   std::function<void()> on_deadline_missed;
