@@ -349,6 +349,7 @@ struct DriveGatewayNode::Impl {
         continue;
       }
       latency.received(cmd.stamp().cycle(), monotonicNs());
+      commanded = true;
       if (cmd.stamp().cycle() == cycle) command_seen_for_cycle = true;
       fresh = true;
     }
@@ -424,7 +425,10 @@ struct DriveGatewayNode::Impl {
 
   void advance(bool fresh) {
     const bool tripped = guard.tickWatchdog(fresh);
-    if (!fresh) ++late_cycles;
+    // Late: no valid command for the cycle, once commands have come at all (before the first
+    // one the loop is not closed yet: at start-up the estimator may not have matched when the
+    // first joint_state goes out).
+    if (!fresh && commanded) ++late_cycles;
     if (tripped != last_tripped) {
       status_due = true;
       if (tripped && gate.enabled()) log.push(Level::kWarn, "watchdog: quick stop", cycle);
@@ -492,6 +496,7 @@ struct DriveGatewayNode::Impl {
   bool status_due = true, last_faults = false;
   bool last_tripped = true, command_seen_for_cycle = false;
   std::uint64_t late_cycles = 0, cycle = 0, send_failures = 0;
+  bool commanded = false;  ///< a valid command has been accepted
   static constexpr std::uint32_t kTransportCycles = 3;
   std::uint32_t failed_cycles = 0;
   bool send_failed_this_cycle = false, transport_closed = false;

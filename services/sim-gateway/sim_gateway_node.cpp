@@ -181,6 +181,8 @@ struct SimGatewayNode::Impl {
         continue;
       }
       latency.received(cmd.stamp().cycle(), monotonicNs());
+      commanded = true;
+      last_command_cycle = cmd.stamp().cycle();
       if (cmd.stamp().cycle() == cycle) command_seen_for_cycle = true;
       fresh = true;
     }
@@ -224,7 +226,10 @@ struct SimGatewayNode::Impl {
   // Ends cycle k: torque selection, publish cycle k+1, then the plant step over it.
   void advance(bool fresh) {
     const bool tripped = guard.tickWatchdog(fresh);
-    if (!fresh) ++late_cycles;
+    // Late: no valid command for the cycle, once commands have come at all (before the first
+    // one the loop is not closed yet: at start-up the estimator may not have matched when the
+    // first joint_state goes out).
+    if (!fresh && commanded) ++late_cycles;
     // The command from cycle k is applied from cycle k+1 on. The plant has already been
     // stepped over cycle k (stepPlant(), right after the last publish); latch the new command
     // (or zero) for the next period.
@@ -286,6 +291,8 @@ struct SimGatewayNode::Impl {
   OperatorGate gate{guard.limits().num_drives, guard.limits().joint};
   bool plant_fault = false, status_due = true;
   bool last_tripped = true, command_seen_for_cycle = false;
+  std::uint64_t last_command_cycle = 0;  ///< of the newest accepted command
+  bool commanded = false;                ///< a valid command has been accepted
   const char* reason = "disabled";
   std::uint64_t late_cycles = 0, cycle = 0;
   long long period_ns = 1000000, status_every = 100;
@@ -313,7 +320,11 @@ int SimGatewayNode::run(const std::atomic<bool>& stop, long long max_cycles) {
         fresh = s.drainCommands() || fresh;
         if (s.command_seen_for_cycle) break;
         const long long left = until - monotonicNs();
-        if (left <= 0) break;
+        if (left <= 0) {
+          s.log.push(Level::kWarn, "lock-step: no command for the cycle within the timeout",
+                     s.cycle, static_cast<double>(s.last_command_cycle));
+          break;
+        }
         s.cmd_reader.wait(std::chrono::nanoseconds(std::min(left, 50'000'000LL)));
       }
     } else {

@@ -64,6 +64,10 @@ TEST(StackFaults, KilledControllerIsCaughtByTheWatchdogAndTheStackRecovers) {
               static_cast<unsigned long long>(cycles));
   // 5 cycles of watchdog plus the one-cycle application delay of the design.
   EXPECT_LE(cycles, 5u + 1u);
+  // After commands had come, each cycle without one is a late cycle.
+  EXPECT_TRUE(stack.waitFor<msg::DriveStatus>(
+      *stack.drive_status, [](const auto& d) { return d.late_cycles() >= 5; }, 30s))
+      << stack.logs();
   msg::SupervisorState s;
   ASSERT_TRUE(stack.waitFor<msg::SupervisorState>(
       *stack.supervisor, [](const auto& x) { return x.mode() == msg::MODE_ESTOP; }, 30s, &s))
@@ -221,6 +225,10 @@ TEST(StackFaults, MalformedAndHostileSamplesAreRejectedAndNothingMoves) {
   ASSERT_TRUE(stack.waitFor<msg::JointState>(
       *stack.joint_state, [](const auto&) { return true; }, 5s, &now));
   EXPECT_TRUE(allZero(now));
+  // No valid command ever came, so the cycles the gateway ran on its lock-step timeout are not
+  // late cycles: the loop was never closed.
+  EXPECT_GT(ds.cycles(), 5u);
+  EXPECT_EQ(ds.late_cycles(), 0u);
 }
 
 // A straight move from the start point that crosses the singular curve of theta1, theta3 (the
