@@ -239,6 +239,29 @@ TEST(SdoServerProtocol, TogglesCommandsAndTimeouts) {
   EXPECT_FALSE(server.transferInProgress());
 }
 
+// An expedited download without the size (e = 1, s = 0) writes as many bytes as the object
+// has; one with the size indicated must match it.
+TEST(SdoServerProtocol, ExpeditedDownloadWithoutSizeTakesTheObjectsSize) {
+  ObjectDictionary od = dictionary();
+  SdoServer server(od, 5, 1'000'000'000);
+  Frame r;
+  // 0x22: initiate download, e = 1, s = 0; 0x1017 is UNSIGNED16.
+  ASSERT_TRUE(
+      server.onRequest(makeFrame(0x605, {0x22, 0x17, 0x10, 0x00, 0xE8, 0x03, 0xAA, 0xBB}), 0, r));
+  EXPECT_EQ(r.data[0], 0x60) << "aborted with " << std::hex << getU32(&r.data[4]);
+  EXPECT_EQ(od.raw(0x1017, 0), 1000u);
+  // INTEGER8 with the valid value 10 in its one byte.
+  ASSERT_TRUE(
+      server.onRequest(makeFrame(0x605, {0x22, 0x60, 0x60, 0x00, 10, 0xFF, 0xFF, 0xFF}), 0, r));
+  EXPECT_EQ(r.data[0], 0x60);
+  EXPECT_EQ(od.raw(0x6060, 0), 10u);
+  // With the size indicated (0x2F: e = 1, s = 1, one byte) a wrong size is refused.
+  ASSERT_TRUE(server.onRequest(makeFrame(0x605, {0x2F, 0x17, 0x10, 0x00, 0x01, 0, 0, 0}), 0, r));
+  EXPECT_EQ(r.data[0], 0x80);
+  EXPECT_EQ(getU32(&r.data[4]), sdo_abort::kLengthTooLow);
+  EXPECT_EQ(od.raw(0x1017, 0), 1000u);
+}
+
 TEST(SdoServerProtocol, SegmentedDownloadLongerThanIndicatedIsRefused) {
   ObjectDictionary od = dictionary();
   SdoServer server(od, 5);

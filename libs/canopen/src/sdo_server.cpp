@@ -42,7 +42,16 @@ bool SdoServer::onRequest(const Frame& request, std::int64_t now_ns, Frame& resp
       sub_ = m.sub;
       phase_ = Phase::kIdle;
       if (m.expedited) {
-        const std::uint32_t code = od_->write(m.index, m.sub, m.data.data(), m.length);
+        // e = 1, s = 0 (CiA 301 7.2.4.3.3): "unspecified number of bytes"; the decoder gives
+        // all 4, and the object's own size says how many of them count.
+        std::size_t length = m.length;
+        if (!m.size_indicated) {
+          const OdEntry* e = od_->find(m.index, m.sub);
+          if (e != nullptr && e->type != DataType::kVisibleString && sizeOf(e->type) <= 4) {
+            length = sizeOf(e->type);
+          }
+        }
+        const std::uint32_t code = od_->write(m.index, m.sub, m.data.data(), length);
         response = code != 0 ? abortWith(code) : sdoDownloadResponse(node_, m.index, m.sub);
         return true;
       }
