@@ -82,7 +82,8 @@ struct ControllerNode::Impl {
   }
 
   void pollSupervisor() {
-    // Without a live supervisor nothing moves (its liveliness, not only its last sample).
+    // Without a live supervisor nothing moves: alive by its liveliness or its recent samples
+    // (dds::writersAlive), not by the last mode it sent.
     if (have_supervisor && !dds::writersAlive(sup_reader.status(), kPeerSilenceNs)) {
       mode = msg::MODE_ESTOP;
     }
