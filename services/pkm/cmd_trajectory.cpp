@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <iostream>
+#include <thread>
 
 #include "cli_common.hpp"
 #include "dds_cli_options.hpp"
@@ -19,8 +20,9 @@ namespace pkm::cli {
   "has shown) and goes out on pkm/trajectory (reliable, transient-local). pkm prints the\n"     \
   "supervisor's verdict (SupervisorState accepted_trajectory / rejected_trajectory == id):\n"   \
   "exit 0 if accepted, 1 with the supervisor's reason if rejected. If a controller is\n"        \
-  "there, pkm also waits until it reports the trajectory in ControllerStatus.\n"                \
-  "  --wait          also wait until the trajectory has finished (the controller moves on,\n"   \
+  "matched by then, pkm also waits until it reports the trajectory in ControllerStatus.\n"      \
+  "  --wait          first wait for the controller (its ControllerStatus writer), then\n"       \
+  "                  until the trajectory has finished (the controller moves on,\n"             \
   "                  or --duration of gateway time has passed) and print the tracking error\n"  \
   "                  (RMS and max of |(error_x, error_y)| over its ControllerStatus samples)\n" \
   "  --timeout S     seconds to wait for the supervisor, its verdict and the controller\n"      \
@@ -47,6 +49,22 @@ extern const char* const kCircleHelp =
 
 namespace {
 
+// Waits until the monitor's ControllerStatus reader has matched a writer (a controller is
+// there); throws naming the topic after `timeout`.
+void waitForControllerStatusWriter(const TopicMonitor& monitor, const dds::Participant& participant,
+                                   std::chrono::milliseconds timeout, const std::string& shown) {
+  const auto until = std::chrono::steady_clock::now() + timeout;
+  while (monitor.stats("controller_status").writers < 1) {
+    if (std::chrono::steady_clock::now() >= until) {
+      throw std::runtime_error("no controller on DDS domain " +
+                               std::to_string(participant.domain()) + ": no writer of " +
+                               dds::kControllerStatusTopic + " matched within " + shown +
+                               " s (--wait follows the controller)");
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));  // discovery has no event here
+  }
+}
+
 int runTrajectory(const Args& args, msg::Trajectory traj) {
   const auto timeout = secondsOption(args, "timeout", 5.0);
   const bool wait = args.has("wait");
@@ -62,6 +80,14 @@ int runTrajectory(const Args& args, msg::Trajectory traj) {
   monitor.add<msg::SupervisorState>("supervisor_state", dds::kSupervisorStateTopic,
                                     "supervisor_state_reader");
   Commander commander(participant, timeout);
+  if (wait) {
+    // --wait follows the controller's ControllerStatus, so the controller must be matched
+    // before the trajectory goes out: this participant is new, and the supervisor's state
+    // (which Commander waits for) can arrive before the controller's writer has matched.
+    // Deciding "no controller" from the matched count at the verdict lost the first circle
+    // after start-up in 1 of 3 tries.
+    waitForControllerStatusWriter(monitor, participant, timeout, args.get("timeout", "5"));
+  }
   const auto cs = monitor.latest<msg::ControllerStatus>("controller_status");
   traj.id(commander.freshTrajectoryId(cs ? cs->trajectory_id() : 0));
   recorder.follow(traj.id());  // before the verdict: the controller starts on acceptance

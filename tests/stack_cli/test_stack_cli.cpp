@@ -388,6 +388,16 @@ TEST(StackCliTrajectory, RejectionExitsOneWithTheSupervisorsReason) {
   EXPECT_NE(r.out.find("rejected: circle leaves the workspace"), std::string::npos) << r.out;
 }
 
+TEST(StackCliTrajectory, WaitWithoutAControllerSendsNothingAndSaysSo) {
+  FakeStackThread fake;  // a supervisor that accepts, no controller
+  const auto r = pkm("circle --center 0.3,0 --radius 0.05 --frequency 1 --duration 1 --wait "
+                     "--timeout 1" +
+                     dom());
+  expectCleanError(r, 1, "no controller on DDS domain");
+  EXPECT_NE(r.err.find("pkm/controller_status"), std::string::npos) << r.err;
+  EXPECT_TRUE(fake.supervisor().trajectories().empty()) << "--wait sends only to a controller";
+}
+
 TEST(StackCliTrajectory, WaitFollowsTheControllerAndReportsTheTrackingError) {
   FakeStackThread fake({}, /*with_controller=*/true);
   const auto r = pkm("move --x 0.3 --y 0.05 --duration 0.5 --wait --json --timeout 10" + dom());
