@@ -5,8 +5,12 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <numbers>
 #include <random>
+#include <regex>
+#include <string>
+#include <utility>
 
 #include "pkm/control/trajectory.hpp"
 #include "pkm/control/trajectory_check.hpp"
@@ -200,6 +204,42 @@ TEST(TrajectoryCheck, PathThroughTheUmbrellaPointIsRejected) {
                   .ok);
 }
 
+// The numbers of "= V rad/m < L rad/m" in a rejection reason (NaN when the reason has none).
+std::pair<double, double> comparedNumbers(const std::string& reason, const std::string& unit) {
+  const std::regex re("= ([-+0-9.eE]+)" + unit + " < ([-+0-9.eE]+)" + unit + "\\)");
+  std::smatch m;
+  if (!std::regex_search(reason, m, re)) return {std::nan(""), std::nan("")};
+  return {std::stod(m[1].str()), std::stod(m[2].str())};
+}
+
+TEST(TrajectoryCheck, RejectionJustBelowTheLimitReadsTrue) {
+  // A threshold a hair above the demo circle's smallest sigma_min(G^T): rounded to 3 digits,
+  // both sides used to print as the same number ("1.39 rad/m < 1.39 rad/m").
+  const kin::Geometry g = test::rigGeometry();
+  CircleTrajectory::Params p;
+  p.centre = {0.30, 0.0};
+  p.radius = 0.08;
+  p.frequency = 1.0;
+  const double sigma = checkTrajectory(g, CircleTrajectory(p)).min_singular_value;
+  for (const double rel : {1e-4, 1e-7, 1e-12}) {
+    TrajectoryLimits lim;
+    lim.min_singular_value = sigma * (1.0 + rel);
+    const TrajectoryCheck c = checkTrajectory(g, CircleTrajectory(p), lim);
+    ASSERT_FALSE(c.ok);
+    const auto [v, l] = comparedNumbers(c.reason, " rad/m");
+    EXPECT_LT(v, l) << c.reason;
+    EXPECT_NEAR(v, sigma, 2.0 * sigma * rel) << c.reason;
+    EXPECT_NEAR(l, lim.min_singular_value, sigma * rel / 2.0) << c.reason;
+  }
+  // Far apart, three digits as before.
+  TrajectoryLimits lim;
+  lim.min_singular_value = 10.0 * sigma;
+  const TrajectoryCheck c = checkTrajectory(g, CircleTrajectory(p), lim);
+  char expected[64];
+  std::snprintf(expected, sizeof expected, " < %.3g rad/m)", 10.0 * sigma);
+  EXPECT_NE(c.reason.find(expected), std::string::npos) << c.reason;
+}
+
 TEST(TrajectoryCheck, ChainMarginIsEnforced) {
   const kin::Geometry g = test::rigGeometry();
   // Towards chain 1's full stretch (|X - A1| -> l1 + l2 = 0.475 m).
@@ -207,6 +247,8 @@ TEST(TrajectoryCheck, ChainMarginIsEnforced) {
       checkTrajectory(g, PointToPointTrajectory({0.30, 0.0}, {0.4749, 0.0}, 1.0));
   EXPECT_FALSE(c.ok);
   EXPECT_NE(c.reason.find("too close to its singularity"), std::string::npos) << c.reason;
+  const auto [v, l] = comparedNumbers(c.reason, "");
+  EXPECT_LT(v, l) << c.reason;
 }
 
 }  // namespace

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <limits>
 
 #include "pkm/kinematics/actuation.hpp"
@@ -19,10 +20,21 @@ std::string where(double t, const Eigen::Vector2d& X) {
   return buf;
 }
 
-std::string number(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.3g", v);
+std::string number(double v, int digits) {
+  char buf[40];
+  std::snprintf(buf, sizeof buf, "%.*g", digits, v);
   return buf;
+}
+
+// "value<unit> < limit<unit>" with as many significant digits (3 at least) as it takes for
+// the printed numbers to compare as the values do: 0.99996 and 1 must not both read "1".
+std::string belowLimit(double value, double limit, const std::string& unit) {
+  int digits = 3;
+  while (digits < 17 && !(std::strtod(number(value, digits).c_str(), nullptr) <
+                          std::strtod(number(limit, digits).c_str(), nullptr))) {
+    ++digits;
+  }
+  return number(value, digits) + unit + " < " + number(limit, digits) + unit;
 }
 
 }  // namespace
@@ -72,8 +84,8 @@ TrajectoryCheck checkTrajectory(const kin::Geometry& g, const Trajectory& trajec
       if (margin < limits.chain_margin) {
         check.reason = where(t, s.p) + "chain " + std::to_string(i + 1) +
                        " is too close to its singularity (|sin(phi" + std::to_string(i + 1) +
-                       " - theta" + std::to_string(i + 1) + ")| = " + number(margin) + " < " +
-                       number(limits.chain_margin) + ")";
+                       " - theta" + std::to_string(i + 1) +
+                       ")| = " + belowLimit(margin, limits.chain_margin, "") + ")";
         check.worst_time = t;
         check.worst_point = s.p;
         return check;
@@ -90,10 +102,9 @@ TrajectoryCheck checkTrajectory(const kin::Geometry& g, const Trajectory& trajec
     check.min_singular_value = std::min(check.min_singular_value, sv.min);
     check.max_condition = std::max(check.max_condition, sv.condition());
     if (!(sv.min >= limits.min_singular_value)) {
-      check.reason =
-          where(t, s.p) +
-          "the actuation is too close to a singularity (sigma_min(G^T) = " + number(sv.min) +
-          " rad/m < " + number(limits.min_singular_value) + " rad/m)";
+      check.reason = where(t, s.p) +
+                     "the actuation is too close to a singularity (sigma_min(G^T) = " +
+                     belowLimit(sv.min, limits.min_singular_value, " rad/m") + ")";
       check.worst_time = t;
       check.worst_point = s.p;
       return check;
