@@ -13,13 +13,14 @@ EventLog::~EventLog() {
   thread_.join();
 }
 
-void EventLog::push(Level level, const char* text, std::uint64_t cycle, double a, double b) {
+void EventLog::push(Level level, const char* text, std::uint64_t cycle, double a, double b,
+                    EventFormatter format) {
   const std::size_t head = head_.load(std::memory_order_relaxed);
   if (head - tail_.load(std::memory_order_acquire) >= kSize) {
     lost_.fetch_add(1, std::memory_order_relaxed);
     return;
   }
-  ring_[head % kSize] = Event{level, text, a, b, cycle};
+  ring_[head % kSize] = Event{level, text, a, b, cycle, format};
   head_.store(head + 1, std::memory_order_release);
 }
 
@@ -33,7 +34,11 @@ void EventLog::drain() {
       const auto lvl = e.level == Level::kError  ? spdlog::level::err
                        : e.level == Level::kWarn ? spdlog::level::warn
                                                  : spdlog::level::info;
-      spdlog::log(lvl, "{}: cycle {}: {} ({:g}, {:g})", node_, e.cycle, e.text, e.a, e.b);
+      if (e.format != nullptr) {
+        spdlog::log(lvl, "{}: cycle {}: {}", node_, e.cycle, e.format(e));
+      } else {
+        spdlog::log(lvl, "{}: cycle {}: {} ({:g}, {:g})", node_, e.cycle, e.text, e.a, e.b);
+      }
       tail_.store(tail + 1, std::memory_order_release);
     }
     if (stopping) break;

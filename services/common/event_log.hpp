@@ -6,11 +6,16 @@
 #include <array>
 #include <atomic>
 #include <cstdint>
+#include <string>
 #include <thread>
 
 namespace pkm::svc {
 
 enum class Level : std::uint8_t { kInfo, kWarn, kError };
+
+struct Event;
+/// Turns an event into its log text in the logger thread (may allocate; never in the cycle).
+using EventFormatter = std::string (*)(const Event&);
 
 struct Event {
   Level level = Level::kInfo;
@@ -18,6 +23,7 @@ struct Event {
   double a = 0.0;
   double b = 0.0;
   std::uint64_t cycle = 0;
+  EventFormatter format = nullptr;  ///< nullptr: "text (a, b)"
 };
 
 class EventLog {
@@ -28,7 +34,8 @@ class EventLog {
   EventLog& operator=(const EventLog&) = delete;
 
   /// Real-time safe (single producer).
-  void push(Level level, const char* text, std::uint64_t cycle, double a = 0.0, double b = 0.0);
+  void push(Level level, const char* text, std::uint64_t cycle, double a = 0.0, double b = 0.0,
+            EventFormatter format = nullptr);
   std::uint64_t lost() const { return lost_.load(); }
 
  private:

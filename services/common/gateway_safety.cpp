@@ -17,20 +17,47 @@ const char* toString(CommandVerdict v) {
     case CommandVerdict::kHostile:
       return "torque far above the limit";
     case CommandVerdict::kStale:
-      return "stale cycle";
+      return "stale";
     case CommandVerdict::kFuture:
-      return "future cycle";
+      return "from the future";
     case CommandVerdict::kRepeated:
-      return "repeated cycle";
+      return "repeated";
   }
   return "unknown";
 }
 
+std::string describeRejection(std::string_view why, std::uint64_t command_cycle,
+                              std::uint64_t at_cycle) {
+  return std::string(why) + ": command for cycle " + std::to_string(command_cycle) + " at cycle " +
+         std::to_string(at_cycle);
+}
+
+namespace {
+std::string formatRejection(const Event& e) {
+  return std::string(e.text) + ": " +
+         describeRejection(toString(static_cast<CommandVerdict>(e.a)),
+                           static_cast<std::uint64_t>(e.b), e.cycle);
+}
+}  // namespace
+
+void logRejection(EventLog& log, const Rejection& r) {
+  log.push(Level::kWarn, "drive_command rejected", r.at_cycle, static_cast<double>(r.verdict),
+           static_cast<double>(r.command_cycle), formatRejection);
+}
+
+void writeLastRejection(const CommandGuard& guard, msg::DriveStatus& ds) {
+  const Rejection& r = guard.lastRejection();
+  ds.last_rejection(r.verdict == CommandVerdict::kAccepted ? "" : toString(r.verdict));
+  ds.last_rejected_command_cycle(r.command_cycle);
+  ds.last_rejection_cycle(r.at_cycle);
+}
+
 CommandVerdict CommandGuard::check(const msg::DriveCommand& cmd, std::uint64_t current_cycle,
                                    kin::ActuatorVector& tau, bool& clamped) {
-  auto reject = [this](CommandVerdict v) {
+  auto reject = [&](CommandVerdict v) {
     ++rejected_;
     ++rejected_by_[static_cast<std::size_t>(v)];
+    last_rejection_ = {v, cmd.stamp().cycle(), current_cycle};
     return v;
   };
   const int n = limits_.num_drives;

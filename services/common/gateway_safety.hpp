@@ -10,9 +10,12 @@
 
 #include <array>
 #include <cstdint>
+#include <string>
+#include <string_view>
 
 #include <pkm_msgs.h>
 
+#include "event_log.hpp"
 #include "pkm/kinematics/types.hpp"
 
 namespace pkm::svc {
@@ -27,7 +30,20 @@ enum class CommandVerdict : std::uint8_t {
   kFuture,    ///< claims a cycle the gateway has not published
   kRepeated,  ///< the cycle of a command already applied
 };
+/// The verdict in words ("stale", "non-finite torque", ...), a string literal.
 const char* toString(CommandVerdict v);
+
+/// Why a command was rejected, for a reader who does not know the codes:
+/// "stale: command for cycle 2184 at cycle 2186". `why` is toString(verdict).
+std::string describeRejection(std::string_view why, std::uint64_t command_cycle,
+                              std::uint64_t at_cycle);
+
+/// The last command the guard rejected.
+struct Rejection {
+  CommandVerdict verdict = CommandVerdict::kAccepted;  ///< kAccepted: none yet
+  std::uint64_t command_cycle = 0;                     ///< the command's stamp
+  std::uint64_t at_cycle = 0;                          ///< the gateway's cycle then
+};
 
 struct SafetyLimits {
   int num_drives = 0;
@@ -55,6 +71,7 @@ class CommandGuard {
   std::uint64_t trips() const { return trips_; }
   std::uint64_t rejected() const { return rejected_; }
   const std::array<std::uint64_t, 8>& rejectedBy() const { return rejected_by_; }
+  const Rejection& lastRejection() const { return last_rejection_; }
   const SafetyLimits& limits() const { return limits_; }
 
  private:
@@ -66,7 +83,16 @@ class CommandGuard {
   std::uint64_t trips_ = 0;
   std::uint64_t rejected_ = 0;
   std::array<std::uint64_t, 8> rejected_by_{};
+  Rejection last_rejection_;
 };
+
+/// The warning for a rejected command, in words, through the log (real-time safe: the text
+/// is composed by the logger thread): "cycle 2186: drive_command rejected: stale: command for
+/// cycle 2184 at cycle 2186".
+void logRejection(EventLog& log, const Rejection& r);
+
+/// Copies the guard's last rejection into the drive_status fields (last_rejection, ...).
+void writeLastRejection(const CommandGuard& guard, msg::DriveStatus& ds);
 
 /// Loop latency histogram: 1 us bins up to 20 ms, fixed storage, O(1) insert.
 class LatencyHistogram {

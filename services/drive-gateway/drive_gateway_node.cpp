@@ -332,6 +332,7 @@ struct DriveGatewayNode::Impl {
     ds.latency_p999_us(latency.histogram().percentile(99.9));
     ds.latency_max_us(latency.histogram().max());
     ds.late_cycles(late_cycles);
+    writeLastRejection(guard, ds);
     composeMessage();
     status_writer.write(ds);
   }
@@ -344,8 +345,7 @@ struct DriveGatewayNode::Impl {
       const CommandVerdict v = guard.check(cmd, cycle, tau_next, clamped);
       if (v != CommandVerdict::kAccepted) {
         cmd_reader.countRejected();
-        log.push(Level::kWarn, "drive_command rejected", cycle, static_cast<double>(v),
-                 static_cast<double>(cmd.stamp().cycle()));
+        logRejection(log, guard.lastRejection());
         continue;
       }
       latency.received(cmd.stamp().cycle(), monotonicNs());

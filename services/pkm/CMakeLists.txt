@@ -19,6 +19,7 @@ target_sources(pkm PRIVATE cmd_topics.cpp cmd_status.cpp cmd_operator.cpp cmd_tr
                            launch_children.cpp launch_demo.cpp dds_fastdds_workaround.cpp
                            dds_sanitizer_defaults.cpp)
 target_link_libraries(pkm PRIVATE pkm::dds fastrtps)
+target_link_libraries(pkm PRIVATE pkm::service)  # gateway_safety: a rejection in words
 target_compile_definitions(pkm PRIVATE
     PKM_DEFAULT_CONFIG="${PROJECT_SOURCE_DIR}/deploy/config/hkust-rig.yaml"
     PKM_DEFAULT_CAN_CONFIG="${PROJECT_SOURCE_DIR}/deploy/config/hkust-rig-can.yaml")

@@ -15,6 +15,7 @@
 #include "dds_stack_readiness.hpp"
 #include "dds_topic_monitor.hpp"
 #include "dds_topic_table.hpp"
+#include "gateway_safety.hpp"
 #include "pkm/model/config_loader.hpp"
 
 namespace pkm::cli {
@@ -151,6 +152,12 @@ Snapshot snapshot(const TopicMonitor& mon, int domain, int n) {
         static_cast<unsigned long long>(d->late_cycles()),
         static_cast<unsigned long long>(d->cycles()));
     o << buf;
+    if (!d->last_rejection().empty()) {
+      o << "rejection    last: "
+        << svc::describeRejection(d->last_rejection().to_string(), d->last_rejected_command_cycle(),
+                                  d->last_rejection_cycle())
+        << "\n";
+    }
   } else {
     o << "drives       (no DriveStatus)\n";
   }

@@ -86,7 +86,10 @@ Json toJson(const msg::DriveStatus& s) {
           {"latency_p999_us", s.latency_p999_us()},
           {"latency_max_us", s.latency_max_us()},
           {"late_cycles", s.late_cycles()},
-          {"message", s.message().to_string()}};
+          {"message", s.message().to_string()},
+          {"last_rejection", s.last_rejection().to_string()},
+          {"last_rejected_command_cycle", s.last_rejected_command_cycle()},
+          {"last_rejection_cycle", s.last_rejection_cycle()}};
 }
 
 Json toJson(const msg::Trajectory& s) {

@@ -164,6 +164,7 @@ struct SimGatewayNode::Impl {
     ds.latency_p999_us(latency.histogram().percentile(99.9));
     ds.latency_max_us(latency.histogram().max());
     ds.late_cycles(late_cycles);
+    writeLastRejection(guard, ds);
     ds.message(reason);
     status_writer.write(ds);
   }
@@ -176,8 +177,7 @@ struct SimGatewayNode::Impl {
       const CommandVerdict v = guard.check(cmd, cycle, tau_next, clamped);
       if (v != CommandVerdict::kAccepted) {
         cmd_reader.countRejected();
-        log.push(Level::kWarn, "drive_command rejected", cycle, static_cast<double>(v),
-                 static_cast<double>(cmd.stamp().cycle()));
+        logRejection(log, guard.lastRejection());
         continue;
       }
       latency.received(cmd.stamp().cycle(), monotonicNs());

@@ -9,11 +9,14 @@
 #include <cmath>
 #include <limits>
 #include <random>
+#include <sstream>
 #include <stdexcept>
 #include <string>
 #include <vector>
 
 #include <gtest/gtest.h>
+#include <spdlog/sinks/ostream_sink.h>
+#include <spdlog/spdlog.h>
 
 #include "gateway_safety.hpp"
 #include "operator_gate.hpp"
@@ -147,6 +150,57 @@ TEST(CommandGuard, AcceptsAndClampsAWellFormedCommand) {
   EXPECT_DOUBLE_EQ(tau(1), -2.0);
   EXPECT_DOUBLE_EQ(tau(2), 0.5);
   EXPECT_EQ(g.rejected(), 0u);
+}
+
+TEST(CommandGuard, SaysWhyACommandWasRejectedInWords) {
+  EXPECT_EQ(describeRejection("stale", 2184, 2186), "stale: command for cycle 2184 at cycle 2186");
+  CommandGuard g(limits());
+  kin::ActuatorVector tau;
+  bool clamped = false;
+  msg::DriveStatus ds;
+  writeLastRejection(g, ds);
+  EXPECT_EQ(ds.last_rejection().to_string(), "") << "no rejection yet";
+  const std::pair<msg::DriveCommand, const char*> cases[] = {
+      {command(2184, {0, 0, 0}), "stale: command for cycle 2184 at cycle 2186"},
+      {command(2190, {0, 0, 0}), "from the future: command for cycle 2190 at cycle 2186"},
+      {command(2186, {0, 0, 5.0}),
+       "torque far above the limit: command for cycle 2186 at cycle 2186"},
+      {command(2186, {0, 0}), "wrong size: command for cycle 2186 at cycle 2186"},
+  };
+  for (const auto& [cmd, words] : cases) {
+    ASSERT_NE(g.check(cmd, 2186, tau, clamped), CommandVerdict::kAccepted) << words;
+    const Rejection& r = g.lastRejection();
+    EXPECT_EQ(describeRejection(toString(r.verdict), r.command_cycle, r.at_cycle), words);
+    writeLastRejection(g, ds);
+    EXPECT_EQ(describeRejection(ds.last_rejection().to_string(), ds.last_rejected_command_cycle(),
+                                ds.last_rejection_cycle()),
+              words);
+  }
+}
+
+// The warning as it reaches the log (the logger thread composes it).
+TEST(CommandGuard, RejectionWarningInTheLogSaysWhy) {
+  std::ostringstream out;
+  auto sink = std::make_shared<spdlog::sinks::ostream_sink_mt>(out);
+  const auto previous = spdlog::default_logger();
+  spdlog::set_default_logger(std::make_shared<spdlog::logger>("test", sink));
+  {
+    EventLog log("sim-gateway");
+    CommandGuard g(limits());
+    kin::ActuatorVector tau;
+    bool clamped = false;
+    ASSERT_EQ(g.check(command(2184, {0, 0, 0}), 2186, tau, clamped), CommandVerdict::kStale);
+    logRejection(log, g.lastRejection());
+    log.push(Level::kWarn, "watchdog: quick stop", 2187);
+  }  // the destructor drains the ring
+  spdlog::set_default_logger(previous);
+  const std::string text = out.str();
+  EXPECT_NE(text.find("sim-gateway: cycle 2186: drive_command rejected: stale: command for cycle "
+                      "2184 at cycle 2186\n"),
+            std::string::npos)
+      << text;
+  EXPECT_NE(text.find("sim-gateway: cycle 2187: watchdog: quick stop (0, 0)"), std::string::npos)
+      << text;
 }
 
 TEST(CommandGuard, RejectsEachKindOfBadCommandAndCountsIt) {

@@ -241,6 +241,8 @@ class FakeController {
 /// The fake gateway's fixed latency figures (what the demo report must reproduce).
 inline constexpr double kFakeP50 = 111.5, kFakeP99 = 222.5, kFakeP999 = 333.5, kFakeMax = 444.5;
 inline constexpr unsigned long long kFakeLateCycles = 7;
+/// The fake gateway's last rejected command: stale, for cycle 40 at cycle 42.
+inline constexpr unsigned long long kFakeRejectedCommandCycle = 40;
 
 class FakeGateway {
  public:
@@ -286,6 +288,10 @@ class FakeGateway {
       ds.latency_p999_us(kFakeP999);
       ds.latency_max_us(kFakeMax);
       ds.late_cycles(kFakeLateCycles);
+      ds.rejected_commands(1);
+      ds.last_rejection("stale");
+      ds.last_rejected_command_cycle(kFakeRejectedCommandCycle);
+      ds.last_rejection_cycle(kFakeRejectedCommandCycle + 2);
       status_writer_.write(ds);
     }
   }

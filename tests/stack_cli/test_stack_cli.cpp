@@ -446,6 +446,25 @@ TEST(StackCliStatus, SnapshotShowsTheSupervisorAndEveryTopic) {
   EXPECT_NE(text.out.find("pkm/controller_status"), std::string::npos) << text.out;
 }
 
+// The gateway's last rejected command, in words, in both views of pkm status.
+TEST(StackCliStatus, SaysWhyTheLastCommandWasRejected) {
+  FakeStackThread fake({}, false, /*with_gateway=*/true);
+  const auto text = pkm("status --once --window 2" + dom());
+  ASSERT_EQ(text.exit_code, 0) << text.err;
+  EXPECT_NE(text.out.find("  rejected 1\n"), std::string::npos) << text.out;
+  EXPECT_NE(text.out.find("\nrejection    last: stale: command for cycle 40 at cycle 42\n"),
+            std::string::npos)
+      << text.out;
+  const auto r = pkm("status --json --window 2" + dom());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const json j = json::parse(r.out);
+  ASSERT_TRUE(j["drive_status"].is_object()) << r.out;
+  EXPECT_EQ(j["drive_status"]["rejected_commands"], 1);
+  EXPECT_EQ(j["drive_status"]["last_rejection"], "stale");
+  EXPECT_EQ(j["drive_status"]["last_rejected_command_cycle"], 40);
+  EXPECT_EQ(j["drive_status"]["last_rejection_cycle"], 42);
+}
+
 TEST(StackCliStatus, WaitReadyReportsWhatIsMissing) {
   const auto none = pkm("status --wait-ready --timeout 0.5" + dom());
   expectCleanError(none, 1, "stack not up after 0.5 s");
