@@ -16,6 +16,7 @@
 #include "dds_topic_monitor.hpp"
 #include "dds_topic_table.hpp"
 #include "dds_tracking_recorder.hpp"
+#include "trajectory_plan.hpp"
 
 #ifdef PKM_HAVE_PLOT
 #include "pkm/plot/figure.hpp"
@@ -53,21 +54,70 @@ struct EeRecorder {
 
 const char* const kCyclic[] = {"joint_state", "ee_state", "drive_command"};
 
+// The plan the controller runs is an approach from where the end-effector stands to the
+// circle's start, then the circle (services/common/trajectory_plan.hpp). The same rule gives
+// the approach's duration here, from the first ee_state of the run (recorded from the
+// controller's first status of the trajectory on, when the approach has barely begun).
+// 0: no approach (already at the start) or no ee_state.
+double approachSeconds(const msg::Trajectory& traj, const std::vector<EeSample>& ee) {
+  for (const auto& s : ee) {
+    if (!s.valid) continue;
+    try {
+      const svc::TrajectoryPlan plan = svc::makePlan(traj, Eigen::Vector2d(s.x, s.y));
+      return plan.approach ? plan.approach_time : 0.0;
+    } catch (const std::invalid_argument&) {
+      return 0.0;
+    }
+  }
+  return 0.0;
+}
+
 #ifdef PKM_HAVE_PLOT
+// Splits a series at time `split` (s): the samples before it and the ones from it on, the
+// boundary sample in both so that the two lines join; NaN elsewhere (a break in the line).
+void splitAt(const std::vector<double>& t, const std::vector<double>& v, double split,
+             std::vector<double>& before, std::vector<double>& after) {
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  before.assign(v.size(), nan);
+  after.assign(v.size(), nan);
+  bool joined = false;
+  for (std::size_t i = 0; i < v.size(); ++i) {
+    if (t[i] < split) {
+      before[i] = v[i];
+    } else {
+      after[i] = v[i];
+      if (!joined) before[i] = v[i];
+      joined = true;
+    }
+  }
+}
+
 void writePlot(const std::string& path, const std::vector<TrackingSample>& ts,
-               const std::vector<EeSample>& ee, const DemoOptions& o, double rms) {
+               const std::vector<EeSample>& ee, const DemoOptions& o, double rms,
+               double approach_s) {
   plot::Figure fig(1000, 900, 2, 1);
+  const plot::Color approach_color = plot::categorical(7);  // grey: not the circle
+  const std::string approach_label =
+      "approach to the circle's start (" + fmt("%.2f", approach_s) + " s)";
   std::vector<double> t, e;
   for (const auto& s : ts) {
     t.push_back(static_cast<double>(s.time_ns - ts.front().time_ns) * 1e-9);
     e.push_back(std::hypot(s.error_x, s.error_y) * 1e3);
   }
   plot::Axes& a = fig.axes(0, 0);
-  a.title("tracking error |(error_x, error_y)| of the demo circle (RMS " + fmt("%.3f", rms * 1e3) +
-          " mm)")
+  a.title("tracking error |(error_x, error_y)| (ControllerStatus) of the demo (RMS " +
+          fmt("%.3f", rms * 1e3) + " mm)")
       .xlabel("t [s] (gateway clock, from the controller's start)")
-      .ylabel("|e| [mm]");
-  a.line(t, e, {plot::categorical(0), 1.5, plot::Dash::kSolid, "ControllerStatus"});
+      .ylabel("|e| [mm]")
+      .legend(plot::Corner::kTopRight);
+  std::vector<double> e_approach, e_circle;
+  splitAt(t, e, approach_s, e_approach, e_circle);
+  if (approach_s > 0.0) {
+    a.line(t, e_approach, {approach_color, 1.5, plot::Dash::kSolid, approach_label});
+    const double e_max = *std::max_element(e.begin(), e.end());
+    a.line({approach_s, approach_s}, {0.0, e_max}, {plot::kBlack, 1.0, plot::Dash::kDotted, ""});
+  }
+  a.line(t, e_circle, {plot::categorical(0), 1.5, plot::Dash::kSolid, "circle"});
   plot::Axes& b = fig.axes(1, 0);
   std::vector<double> cx, cy, px, py;
   for (int k = 0; k <= 360; ++k) {
@@ -75,17 +125,33 @@ void writePlot(const std::string& path, const std::vector<TrackingSample>& ts,
     cx.push_back(o.center_x + o.radius * std::cos(th));
     cy.push_back(o.center_y + o.radius * std::sin(th));
   }
+  std::vector<double> pt;  // s, on the time axis of the tracking error
   for (const auto& s : ee) {
+    pt.push_back(static_cast<double>(s.time_ns - ts.front().time_ns) * 1e-9);
     px.push_back(s.valid ? s.x : std::numeric_limits<double>::quiet_NaN());
     py.push_back(s.valid ? s.y : std::numeric_limits<double>::quiet_NaN());
   }
-  b.title("end-effector path (ee_state) and the reference circle")
+  b.title("end-effector path (ee_state): the approach from where it stood, then the circle")
       .xlabel("x [m]")
       .ylabel("y [m]")
       .equalAspect()
       .legend(plot::Corner::kTopRight);
-  b.line(cx, cy, {plot::kBlack, 1.0, plot::Dash::kDashed, "reference"});
-  b.line(px, py, {plot::categorical(1), 1.5, plot::Dash::kSolid, "ee_state"});
+  b.line(cx, cy, {plot::kBlack, 1.0, plot::Dash::kDashed, "reference circle"});
+  std::vector<double> ax, ay, qx, qy;
+  splitAt(pt, px, approach_s, ax, qx);
+  splitAt(pt, py, approach_s, ay, qy);
+  if (approach_s > 0.0) {
+    b.line(ax, ay, {approach_color, 1.5, plot::Dash::kSolid, "ee_state, " + approach_label});
+    for (std::size_t i = 0; i < ax.size(); ++i) {
+      if (std::isfinite(ax[i])) {
+        b.markers({ax[i]}, {ay[i]},
+                  {approach_color, plot::Marker::kCircle, 7.0, true, plot::kBlack, 1.0,
+                   "start of the approach"});
+        break;
+      }
+    }
+  }
+  b.line(qx, qy, {plot::categorical(1), 1.5, plot::Dash::kSolid, "ee_state, circle"});
   fig.savePng(path);
 }
 #endif
@@ -247,6 +313,9 @@ int runDemo(dds::Participant& participant, const DemoOptions& o, const DemoLog& 
     sigma_lo = std::min(sigma_lo, s.sigma_min);
     residual_hi = std::max(residual_hi, s.residual);
   }
+  // The approach segment's duration, s from the first tracking sample (0: none).
+  const double approach_s = approachSeconds(traj, ees);
+  report["tracking"]["approach_s"] = approach_s;
   report["ee_state"] = {{"samples", ees.size()},
                         {"sigma_min_min", std::isfinite(sigma_lo) ? Json(sigma_lo) : Json(nullptr)},
                         {"residual_max", residual_hi}};
@@ -291,7 +360,7 @@ int runDemo(dds::Participant& participant, const DemoOptions& o, const DemoLog& 
 #ifdef PKM_HAVE_PLOT
   if (!ts.empty()) {
     try {
-      writePlot((dir / "tracking_error.png").string(), ts, ees, o, t.rms_error);
+      writePlot((dir / "tracking_error.png").string(), ts, ees, o, t.rms_error, approach_s);
       files["plot"] = "tracking_error.png";
     } catch (const std::exception& e) {
       files["plot"] = nullptr;

@@ -296,6 +296,10 @@ TEST(StackLaunch, DemoReportsWhatTheServicesPublished) {
   EXPECT_GT(r["tracking"]["samples"].get<int>(), 0);
   EXPECT_NEAR(r["tracking"]["rms_error_m"].get<double>(), 0.005, 1e-12);
   EXPECT_NEAR(r["tracking"]["max_error_m"].get<double>(), 0.005, 1e-12);
+  // The fake end-effector stands at the circle's centre: the plan's approach covers the
+  // radius, 0.08 m, in max(0.5 s, 1.9 x 0.08 m / 0.1 m/s) (trajectory_plan.cpp's rule); the
+  // plot labels the samples before it as the approach.
+  EXPECT_NEAR(r["tracking"]["approach_s"].get<double>(), 1.52, 1e-9) << r.dump(2);
   // The fake gateway's fixed latency figures, passed through.
   EXPECT_EQ(r["latency"]["p50_us"], test::kFakeP50);
   EXPECT_EQ(r["latency"]["p99_us"], test::kFakeP99);
