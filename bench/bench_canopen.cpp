@@ -9,6 +9,7 @@
 
 #include <string>
 
+#include "bench_main.hpp"
 #include "drive_emulator.hpp"
 #include "pkm/canopen/bus_load.hpp"
 #include "pkm/canopen/can_config.hpp"
@@ -252,4 +253,7 @@ BENCHMARK(BM_StuffedFrameBits);
 
 }  // namespace
 
-BENCHMARK_MAIN();
+PKM_BENCHMARK_MAIN(
+    "bench_canopen",
+    "the drive gateway's CANopen processing per cycle and the traffic of one cycle on the bus\n"
+    "(SYNC + 3 RPDO + 3 TPDO) against the 1 Mbit/s, 1 kHz budget")

@@ -9,6 +9,7 @@
 #include <cmath>
 #include <vector>
 
+#include "bench_main.hpp"
 #include "pkm/control/computed_torque_controller.hpp"
 #include "pkm/control/control_step.hpp"
 #include "pkm/control/state_estimator.hpp"
@@ -116,4 +117,7 @@ BENCHMARK(BM_ComputedTorque);
 
 }  // namespace
 
-BENCHMARK_MAIN();
+PKM_BENCHMARK_MAIN(
+    "bench_control",
+    "micro-benchmarks of one real-time control cycle on the HKUST rig (FK update, observers,\n"
+    "computed torque, distribution)")

@@ -2,6 +2,7 @@
 
 #include <benchmark/benchmark.h>
 
+#include "bench_main.hpp"
 #include "pkm/dynamics/dynamics.hpp"
 #include "pkm/kinematics/inverse_kinematics.hpp"
 #include "pkm/model/config_loader.hpp"
@@ -89,4 +90,5 @@ BENCHMARK(BM_PlantStep)
 
 }  // namespace
 
-BENCHMARK_MAIN();
+PKM_BENCHMARK_MAIN("bench_dynamics",
+                   "micro-benchmarks of the dynamics and of the simulated plant on the HKUST rig")

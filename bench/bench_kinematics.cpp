@@ -2,6 +2,7 @@
 
 #include <benchmark/benchmark.h>
 
+#include "bench_main.hpp"
 #include "pkm/kinematics/actuation.hpp"
 #include "pkm/kinematics/forward_kinematics.hpp"
 #include "pkm/kinematics/inverse_kinematics.hpp"
@@ -76,4 +77,6 @@ BENCHMARK(BM_SigmaMin);
 
 }  // namespace
 
-BENCHMARK_MAIN();
+PKM_BENCHMARK_MAIN(
+    "bench_kinematics",
+    "micro-benchmarks of the kinematic hot paths (IK, FK, G^T, G~, sigma_min) on the HKUST rig")

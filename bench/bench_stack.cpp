@@ -241,6 +241,27 @@ double runLockstep(double seconds, int rt_priority) {
   return static_cast<double>(b.cycles() - a.cycles()) / dt;
 }
 
+constexpr const char* kUsage =
+    "usage: bench_stack [--seconds S] [--pings N] [--rt-priority P] [--only loop|lockstep]\n"
+    "                   [--dds-participant PROFILE]\n"
+    "Whole-stack benchmarks (starts the real service processes; about three minutes with the\n"
+    "defaults): raw Fast DDS ping-pong, the stack's loop latency at 1 kHz in real-time mode,\n"
+    "the machine's wake-up lateness, each with normal scheduling and with SCHED_FIFO; then\n"
+    "lock-step throughput.\n\n"
+    "  --seconds S            of the demo circle per loop-latency run (default 60)\n"
+    "  --pings N              round trips per ping-pong run (default 5000)\n"
+    "  --rt-priority P        SCHED_FIFO priority of the second runs, 1..99 (default 80)\n"
+    "  --only loop|lockstep   one part only\n"
+    "  --dds-participant P    participant profile for every part (default\n"
+    "                         $PKM_DDS_PARTICIPANT)\n"
+    "  -h, --help             this help\n";
+
+// A usage error: one line on stderr, exit code 2.
+int usageError(const std::string& what) {
+  std::fprintf(stderr, "bench_stack: %s (see bench_stack --help)\n", what.c_str());
+  return 2;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -251,12 +272,40 @@ int main(int argc, char** argv) {
   int rt = 80;
   std::string only;  // "loop" or "lockstep": one part only
   std::string profile;
-  for (int i = 1; i + 1 < argc; i += 2) {
-    if (std::strcmp(argv[i], "--seconds") == 0) seconds = std::atof(argv[i + 1]);
-    if (std::strcmp(argv[i], "--pings") == 0) pings = std::atoi(argv[i + 1]);
-    if (std::strcmp(argv[i], "--rt-priority") == 0) rt = std::atoi(argv[i + 1]);
-    if (std::strcmp(argv[i], "--only") == 0) only = argv[i + 1];
-    if (std::strcmp(argv[i], "--dds-participant") == 0) profile = argv[i + 1];
+  for (int i = 1; i < argc; ++i) {
+    const std::string arg = argv[i];
+    if (arg == "--help" || arg == "-h") {
+      std::fputs(kUsage, stdout);
+      return 0;
+    }
+  }
+  for (int i = 1; i < argc; ++i) {
+    const std::string arg = argv[i];
+    const bool known = arg == "--seconds" || arg == "--pings" || arg == "--rt-priority" ||
+                       arg == "--only" || arg == "--dds-participant";
+    if (!known) return usageError("unknown option '" + arg + "'");
+    if (i + 1 >= argc) return usageError("option " + arg + " needs a value");
+    const std::string v = argv[++i];
+    char* end = nullptr;
+    if (arg == "--seconds") {
+      seconds = std::strtod(v.c_str(), &end);
+      if (v.empty() || *end != '\0' || !(seconds > 0.0))
+        return usageError("--seconds: '" + v + "' is not a positive number");
+    } else if (arg == "--pings" || arg == "--rt-priority") {
+      const long n = std::strtol(v.c_str(), &end, 10);
+      const long lo = 1;
+      const long hi = arg == "--pings" ? 100000000L : 99;
+      if (v.empty() || *end != '\0' || n < lo || n > hi)
+        return usageError(arg + ": '" + v + "' is not an integer " + std::to_string(lo) + ".." +
+                          std::to_string(hi));
+      (arg == "--pings" ? pings : rt) = static_cast<int>(n);
+    } else if (arg == "--only") {
+      if (v != "loop" && v != "lockstep")
+        return usageError("--only: '" + v + "' is not loop or lockstep");
+      only = v;
+    } else {
+      profile = v;
+    }
   }
   const int base = 150 + static_cast<int>(getpid() % 40);
   bool all_met = true;

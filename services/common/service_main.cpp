@@ -116,11 +116,49 @@ RealtimeResult applyRealtime(int priority) {
   return r;
 }
 
+std::string serviceUsage(const char* name, const ServiceHelp& help) {
+  std::string s = std::string("usage: ") + name + " " +
+                  (*help.usage != '\0' ? help.usage : "--config FILE [options]") + "\n";
+  if (*help.summary != '\0') s += std::string(help.summary) + "\n";
+  s += "\noptions (services/README.md):\n"
+       "  --config FILE          mechanism YAML (deploy/config/hkust-rig.yaml) with the nodes'\n"
+       "                         optional sections (required)\n"
+       "  --dds-profiles FILE    Fast DDS XML profiles (default $PKM_DDS_PROFILES, else\n"
+       "                         deploy/dds/pkm-profiles.xml)\n"
+       "  --dds-participant P    participant profile (default $PKM_DDS_PARTICIPANT, else\n"
+       "                         pkm_participant)\n"
+       "  --domain N             DDS domain id 0..232 (default $PKM_DDS_DOMAIN, else 0)\n"
+       "  --lockstep             lock-step simulation profiles for the cyclic topics\n"
+       "  --cycles N             (sim gateway) stop after N cycles (0: until signalled)\n"
+       "  --rt-priority N        SCHED_FIFO priority 1..99 with memory locked (0: normal)\n";
+  s += help.options;
+  s += "  -h, --help             this help\n";
+  return s;
+}
+
 int runService(const char* name, int argc, char** argv, const std::set<std::string>& extra_values,
                const std::function<int(const ServiceArgs&)>& body) {
+  return runService(name, ServiceHelp{}, argc, argv, extra_values, body);
+}
+
+int runService(const char* name, const ServiceHelp& help, int argc, char** argv,
+               const std::set<std::string>& extra_values,
+               const std::function<int(const ServiceArgs&)>& body) {
+  for (int i = 1; i < argc; ++i) {
+    if (std::strcmp(argv[i], "--help") == 0 || std::strcmp(argv[i], "-h") == 0) {
+      std::cout << serviceUsage(name, help);
+      return 0;
+    }
+  }
   spdlog::set_pattern("%H:%M:%S.%e %l %v");
+  ServiceArgs args;
   try {
-    const ServiceArgs args = parseServiceArgs(argc, argv, extra_values);
+    args = parseServiceArgs(argc, argv, extra_values);  // throws only for usage errors
+  } catch (const std::runtime_error& e) {
+    std::cerr << name << ": " << e.what() << " (see " << name << " --help)" << std::endl;
+    return 2;
+  }
+  try {
     installSignalHandlers();
     const RealtimeResult rt = applyRealtime(args.rt_priority);
     if (rt.requested) {

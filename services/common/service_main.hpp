@@ -51,7 +51,23 @@ std::string cyclicProfile(const std::string& topic, const std::string& role, boo
 
 dds::ParticipantOptions participantOptions(const ServiceArgs& args, const std::string& name);
 
-/// Runs body() and turns any exception into one line on stderr and exit code 1.
+/// What `--help` prints beside the common arguments.
+struct ServiceHelp {
+  const char* summary = "";  ///< what the process does, one line
+  const char* usage = "";    ///< the synopsis after the name ("" : "--config FILE [options]")
+  const char* options = "";  ///< the node's own options, one "  --key VALUE  text" per line
+};
+
+/// The full `--help` text of a service: synopsis, summary, common and own options.
+std::string serviceUsage(const char* name, const ServiceHelp& help);
+
+/// `--help` / `-h` anywhere: prints serviceUsage() on stdout and returns 0, nothing started.
+/// A usage error (unknown option, missing or bad value, no --config): one line on stderr,
+/// exit code 2. Then runs body() and turns any exception into one line on stderr, exit code 1.
+int runService(const char* name, const ServiceHelp& help, int argc, char** argv,
+               const std::set<std::string>& extra_values,
+               const std::function<int(const ServiceArgs&)>& body);
+/// The same with a help text listing only the common arguments.
 int runService(const char* name, int argc, char** argv, const std::set<std::string>& extra_values,
                const std::function<int(const ServiceArgs&)>& body);
 

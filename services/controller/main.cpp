@@ -6,9 +6,16 @@
 #include "pkm/model/config_loader.hpp"
 #include "service_main.hpp"
 
+namespace {
+const pkm::svc::ServiceHelp kHelp{
+    "computed-torque (default) or kinematic control: ee_state, trajectory and\n"
+    "supervisor_state in; drive_command and controller_status out",
+    "", "  --controller KIND      computed-torque (default) or kinematic\n"};
+}  // namespace
+
 int main(int argc, char** argv) {
   return pkm::svc::runService(
-      "pkm-controller", argc, argv, {"controller"}, [](const pkm::svc::ServiceArgs& a) {
+      "pkm-controller", kHelp, argc, argv, {"controller"}, [](const pkm::svc::ServiceArgs& a) {
         const auto mechanism = pkm::model::loadMechanism(a.config);
         const auto it = a.extra.find("controller");
         const std::string kind = it == a.extra.end() ? "computed-torque" : it->second;

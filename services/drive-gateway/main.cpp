@@ -9,9 +9,18 @@
 #include "service_main.hpp"
 #include "sim_gateway_node.hpp"
 
+namespace {
+const pkm::svc::ServiceHelp kHelp{
+    "the gateway's topics over three CiA 402 drives on a CANopen bus (SocketCAN or the\n"
+    "unix stand-in)",
+    "",
+    "  --transport SPEC       socketcan:IFACE or unix:PATH (default: can.transport of the\n"
+    "                         config)\n"};
+}  // namespace
+
 int main(int argc, char** argv) {
   return pkm::svc::runService(
-      "pkm-drive-gateway", argc, argv, {"transport"}, [](const pkm::svc::ServiceArgs& a) {
+      "pkm-drive-gateway", kHelp, argc, argv, {"transport"}, [](const pkm::svc::ServiceArgs& a) {
         const auto mechanism = pkm::model::loadMechanism(a.config);
         const auto cfg = pkm::svc::loadSimGatewayConfig(a.config);
         const auto can = pkm::canopen::loadCanConfig(a.config, mechanism);

@@ -6,9 +6,16 @@
 #include "service_main.hpp"
 #include "sim_gateway_node.hpp"
 
+namespace {
+const pkm::svc::ServiceHelp kHelp{
+    "the plant simulator behind the gateway's topics: drive_command, operator_command\n"
+    "and supervisor_state in; joint_state and drive_status out",
+    "", ""};
+}  // namespace
+
 int main(int argc, char** argv) {
   return pkm::svc::runService(
-      "pkm-sim-gateway", argc, argv, {}, [](const pkm::svc::ServiceArgs& a) {
+      "pkm-sim-gateway", kHelp, argc, argv, {}, [](const pkm::svc::ServiceArgs& a) {
         const auto mechanism = pkm::model::loadMechanism(a.config);
         const auto cfg = pkm::svc::loadSimGatewayConfig(a.config);
         pkm::svc::SimGatewayNode node(mechanism, cfg, a);

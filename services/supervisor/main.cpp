@@ -6,13 +6,21 @@
 #include "service_main.hpp"
 #include "supervisor_node.hpp"
 
+namespace {
+const pkm::svc::ServiceHelp kHelp{
+    "singularity supervisor, modes and trajectory checks: supervisor_state and\n"
+    "singularity out",
+    "", ""};
+}  // namespace
+
 int main(int argc, char** argv) {
-  return pkm::svc::runService("pkm-supervisor", argc, argv, {}, [](const pkm::svc::ServiceArgs& a) {
-    const auto mechanism = pkm::model::loadMechanism(a.config);
-    pkm::svc::SupervisorNode node(mechanism, a.config, a);
-    spdlog::info("pkm-supervisor: running");
-    const int rc = node.run(pkm::svc::stopFlag());
-    spdlog::info("pkm-supervisor: stopped");
-    return rc;
-  });
+  return pkm::svc::runService("pkm-supervisor", kHelp, argc, argv, {},
+                              [](const pkm::svc::ServiceArgs& a) {
+                                const auto mechanism = pkm::model::loadMechanism(a.config);
+                                pkm::svc::SupervisorNode node(mechanism, a.config, a);
+                                spdlog::info("pkm-supervisor: running");
+                                const int rc = node.run(pkm::svc::stopFlag());
+                                spdlog::info("pkm-supervisor: stopped");
+                                return rc;
+                              });
 }

@@ -8,3 +8,32 @@ target_compile_definitions(test_cli_kinematics PRIVATE
     PKM_EXE="$<TARGET_FILE:pkm>")
 add_dependencies(test_cli_kinematics pkm)
 gtest_discover_tests(test_cli_kinematics PROPERTIES LABELS cli)
+
+# --help and usage errors of every service and bench (they run the built executables).
+add_executable(test_usage test_usage.cpp)
+target_include_directories(test_usage PRIVATE ${PROJECT_SOURCE_DIR}/tests/common)
+target_link_libraries(test_usage PRIVATE GTest::gtest_main pkm_warnings)
+set(pkm_usage_binaries pkm-sim-gateway pkm-drive-gateway pkm-drive-emulator pkm-estimator
+                       pkm-controller pkm-supervisor)
+target_compile_definitions(test_usage PRIVATE
+    PKM_SIM_GATEWAY="$<TARGET_FILE:pkm-sim-gateway>"
+    PKM_DRIVE_GATEWAY="$<TARGET_FILE:pkm-drive-gateway>"
+    PKM_DRIVE_EMULATOR="$<TARGET_FILE:pkm-drive-emulator>"
+    PKM_ESTIMATOR="$<TARGET_FILE:pkm-estimator>"
+    PKM_CONTROLLER="$<TARGET_FILE:pkm-controller>"
+    PKM_SUPERVISOR="$<TARGET_FILE:pkm-supervisor>")
+if(PKM_BUILD_BENCH)  # bench/ is added after tests/: its targets are known at generate time
+  target_compile_definitions(test_usage PRIVATE
+      PKM_BENCH_KINEMATICS="$<TARGET_FILE:bench_kinematics>"
+      PKM_BENCH_DYNAMICS="$<TARGET_FILE:bench_dynamics>"
+      PKM_BENCH_CONTROL="$<TARGET_FILE:bench_control>"
+      PKM_BENCH_STACK="$<TARGET_FILE:bench_stack>")
+  list(APPEND pkm_usage_binaries bench_kinematics bench_dynamics bench_control bench_stack)
+  if(TARGET pkm_drive_emulator_node)
+    target_compile_definitions(test_usage PRIVATE
+                               PKM_BENCH_CANOPEN="$<TARGET_FILE:bench_canopen>")
+    list(APPEND pkm_usage_binaries bench_canopen)
+  endif()
+endif()
+add_dependencies(test_usage ${pkm_usage_binaries})
+gtest_discover_tests(test_usage PROPERTIES LABELS cli)
