@@ -18,7 +18,7 @@ COPY services /src/services
 COPY tests /src/tests
 COPY bench /src/bench
 COPY deploy /src/deploy
-RUN /src/deploy/scripts/build.sh /build -DPKM_BUILD_BENCH=OFF \
+RUN /src/deploy/scripts/build.sh /build --target pkm_main_job -DPKM_BUILD_BENCH=OFF \
  && install -m 0755 /build/services/pkm/pkm /usr/local/bin/ \
  && find /build/services -maxdepth 2 -type f -name 'pkm-*' -perm -u+x \
         -exec install -m 0755 {} /usr/local/bin/ \; \

@@ -12,3 +12,12 @@ add_subdirectory(fuzz)
 add_subdirectory(services)
 add_subdirectory(stack_cli)
 add_subdirectory(stack)
+
+# The main job's build target (deploy/scripts/run-main.sh): pkm and the services, no test or
+# benchmark (read from ninja's own graph).
+if(CMAKE_GENERATOR MATCHES "Ninja")
+  add_test(NAME main_job_target
+           COMMAND ${PROJECT_SOURCE_DIR}/tests/build_targets/main_job_target.sh
+                   ${CMAKE_MAKE_PROGRAM} ${CMAKE_BINARY_DIR})
+  set_tests_properties(main_job_target PROPERTIES LABELS cli)
+endif()
