@@ -152,7 +152,7 @@ Snapshot snapshot(const TopicMonitor& mon, int domain, int n) {
         static_cast<unsigned long long>(d->late_cycles()),
         static_cast<unsigned long long>(d->cycles()));
     o << buf;
-    if (!d->last_rejection().empty()) {
+    if (d->last_rejection().size() > 0) {
       o << "rejection    last: "
         << svc::describeRejection(d->last_rejection().to_string(), d->last_rejected_command_cycle(),
                                   d->last_rejection_cycle())

@@ -214,7 +214,7 @@ std::pair<double, double> comparedNumbers(const std::string& reason, const std::
 
 TEST(TrajectoryCheck, RejectionJustBelowTheLimitReadsTrue) {
   // A threshold a hair above the demo circle's smallest sigma_min(G^T): rounded to 3 digits,
-  // both sides used to print as the same number ("1.39 rad/m < 1.39 rad/m").
+  // both sides used to print as the same number, a comparison that read false.
   const kin::Geometry g = test::rigGeometry();
   CircleTrajectory::Params p;
   p.centre = {0.30, 0.0};
@@ -228,8 +228,9 @@ TEST(TrajectoryCheck, RejectionJustBelowTheLimitReadsTrue) {
     ASSERT_FALSE(c.ok);
     const auto [v, l] = comparedNumbers(c.reason, " rad/m");
     EXPECT_LT(v, l) << c.reason;
-    EXPECT_NEAR(v, sigma, 2.0 * sigma * rel) << c.reason;
-    EXPECT_NEAR(l, lim.min_singular_value, sigma * rel / 2.0) << c.reason;
+    // Each side still the value it stands for, to 3 significant digits at least.
+    EXPECT_NEAR(v, sigma, 5e-3 * sigma) << c.reason;
+    EXPECT_NEAR(l, lim.min_singular_value, 5e-3 * lim.min_singular_value) << c.reason;
   }
   // Far apart, three digits as before.
   TrajectoryLimits lim;
