@@ -35,7 +35,7 @@ std::string describeRejection(std::string_view why, std::uint64_t command_cycle,
 namespace {
 std::string formatRejection(const Event& e) {
   return std::string(e.text) + ": " +
-         describeRejection(toString(static_cast<CommandVerdict>(e.a)),
+         describeRejection(toString(static_cast<CommandVerdict>(static_cast<int>(e.a))),
                            static_cast<std::uint64_t>(e.b), e.cycle);
 }
 }  // namespace

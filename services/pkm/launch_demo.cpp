@@ -9,6 +9,7 @@
 #include <map>
 #include <mutex>
 #include <numbers>
+#include <stdexcept>
 #include <vector>
 
 #include "dds_commander.hpp"
