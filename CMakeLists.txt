@@ -12,6 +12,9 @@ endif()
 option(PKM_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(PKM_WERROR "Treat warnings as errors" OFF)
 option(PKM_BUILD_BENCH "Build the Google Benchmark targets" ON)
+# OFF builds only the libraries, the services and the pkm command line (what a runtime image or
+# the rig installs): no GoogleTest needed.
+option(PKM_BUILD_TESTS "Build the tests and register them with CTest" ON)
 
 # Warnings for our own targets only (pkm_warnings is linked PRIVATE).
 add_library(pkm_warnings INTERFACE)
@@ -36,22 +39,27 @@ find_package(fastcdr REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)
 
-enable_testing()
-find_package(GTest REQUIRED)
-include(GoogleTest)
+if(PKM_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  include(GoogleTest)
 
-# Unit tests: registered with the label `unit` and collected in the target pkm_unit_tests,
-# so that the sanitizer pass of deploy/scripts/test.sh builds and runs just these.
-add_custom_target(pkm_unit_tests)
-function(pkm_unit_test target)
-  gtest_discover_tests(${target} PROPERTIES LABELS unit)
-  add_dependencies(pkm_unit_tests ${target})
-endfunction()
+  # Unit tests: registered with the label `unit` and collected in the target pkm_unit_tests,
+  # so that the sanitizer pass of deploy/scripts/test.sh builds and runs just these.
+  add_custom_target(pkm_unit_tests)
+  function(pkm_unit_test target)
+    gtest_discover_tests(${target} PROPERTIES LABELS unit)
+    add_dependencies(pkm_unit_tests ${target})
+  endfunction()
+endif()
 
 add_subdirectory(idl)
 add_subdirectory(libs)
 add_subdirectory(services)
-add_subdirectory(tests)
+add_subdirectory(deploy)  # install rules: cmake --install build [--prefix P], DESTDIR
+if(PKM_BUILD_TESTS)
+  add_subdirectory(tests)
+endif()
 if(PKM_BUILD_BENCH)
   find_package(benchmark REQUIRED)
   add_subdirectory(bench)

@@ -1,17 +1,45 @@
 #!/usr/bin/env bash
-# Installs every Debian 12 package pkm needs to build, test and run.
-# Idempotent and non-interactive; run as root on a fresh Debian 12 machine.
+# Installs the Debian 12 packages pkm needs. Idempotent and non-interactive; run as root on a
+# fresh Debian 12 machine (a debootstrap --variant=minbase system is the reference: the compose
+# test builds its image from one).
+#   setup.sh             everything: run, build, test and develop (what CI and the README use)
+#   setup.sh --runtime   only what the installed services and the pkm command line need to run
+#                        (the runtime image of deploy/Dockerfile: no compilers, no -dev packages)
+#   setup.sh --build     what building the services needs (the image's build stage: no tests)
+# Keep one purpose a line, with a comment where the reason is not obvious.
 set -euo pipefail
 
+# What the binaries link against and call at run time.
+runtime_packages=(
+  libfastrtps2.9 libfastcdr1 libyaml-cpp0.7 libspdlog1.10 libfmt9 libcairo2
+  fastdds-tools             # fast-discovery-server (pkm-discovery-server), fastdds shm clean
+  iproute2                  # ip link for can0 (pkm-gateway.service)
+)
+
+# What building the services, the libraries and the pkm command line needs.
+build_packages=(
+  build-essential cmake ninja-build pkg-config
+  libeigen3-dev libyaml-cpp-dev libspdlog-dev nlohmann-json3-dev libcairo2-dev
+  libfastrtps-dev libfastcdr-dev fastddsgen
+)
+
+# The tests, benchmarks and developer tools on top of the two lists above.
 packages=(
-  build-essential cmake ninja-build pkg-config git
+  git ca-certificates
   clang clang-format clang-tidy
-  libeigen3-dev libyaml-cpp-dev libspdlog-dev nlohmann-json3-dev
+  libclang-rt-14-dev        # libFuzzer's runtime for tests/fuzz (libclang_rt.fuzzer-x86_64.a)
   libgtest-dev libgmock-dev googletest libbenchmark-dev
-  libcairo2-dev
-  libfastrtps-dev libfastcdr-dev fastddsgen fastdds-tools
+  systemd                   # systemd-analyze verify of the installed units (test_deploy)
+  docker.io debootstrap     # the compose test: dockerd started by hand, a minbase base image
   docker-compose can-utils iproute2
 )
+
+case "${1:-}" in
+  "") wanted=("${runtime_packages[@]}" "${build_packages[@]}" "${packages[@]}") ;;
+  --runtime) wanted=("${runtime_packages[@]}") ;;
+  --build) wanted=("${runtime_packages[@]}" "${build_packages[@]}") ;;
+  *) echo "usage: setup.sh [--runtime | --build]" >&2; exit 2 ;;
+esac
 
 if [ "$(id -u)" -ne 0 ]; then
   echo "setup.sh: must run as root (it installs Debian packages)" >&2
@@ -19,12 +47,12 @@ if [ "$(id -u)" -ne 0 ]; then
 fi
 
 missing=()
-for p in "${packages[@]}"; do
+for p in "${wanted[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
 done
 
 if [ "${#missing[@]}" -eq 0 ]; then
-  echo "setup.sh: all ${#packages[@]} packages already installed"
+  echo "setup.sh: all ${#wanted[@]} packages already installed"
   exit 0
 fi
 

@@ -33,3 +33,18 @@ foreach(name test_stack_cli test_stack_launch test_deploy)
   add_dependencies(${name} pkm pkm_fake_service)
   gtest_discover_tests(${name} PROPERTIES LABELS cli)
 endforeach()
+
+# test_deploy installs this build (cmake --install into a temporary root): everything the
+# install rules name must be built first.
+target_compile_definitions(test_deploy PRIVATE PKM_BINARY_DIR="${PROJECT_BINARY_DIR}")
+add_dependencies(test_deploy pkm-sim-gateway pkm-drive-gateway pkm-drive-emulator pkm-estimator
+                 pkm-controller pkm-supervisor)
+
+# The compose demo for real: the runtime image from this build, docker-compose up with the demo
+# service, and the bad-input cases (deploy/scripts/test-compose.sh). Skipped (exit 77, with its
+# reason) only where no Docker engine can be started. Alone: it builds an image and runs the
+# whole stack.
+add_test(NAME deploy_compose_demo
+         COMMAND ${PROJECT_SOURCE_DIR}/deploy/scripts/test-compose.sh ${PROJECT_BINARY_DIR})
+set_tests_properties(deploy_compose_demo PROPERTIES LABELS deploy SKIP_RETURN_CODE 77
+                                                    RUN_SERIAL TRUE TIMEOUT 1500)
