@@ -33,7 +33,6 @@ work=$(mktemp -d "${TMPDIR:-/tmp}/pkm-compose-XXXXXX")
 project=pkm-ci-$$
 cleanup() {
   docker-compose -f "$compose" -p "$project" down --remove-orphans >/dev/null 2>&1 || true
-  docker image prune -f >/dev/null 2>&1 || true  # the previous runs' pkm:latest
   rm -rf "$work"
   if [ "$started" = 1 ]; then "$top/deploy/scripts/docker-engine.sh" stop; fi
 }
@@ -71,14 +70,17 @@ DESTDIR="$work/ctx/stage" cmake --install "$build" --prefix /usr/local --strip >
   fail "cmake --install: $(tail -n 3 "$work/install.log")"
 cp "$top/deploy/scripts/setup.sh" "$work/ctx/deploy/scripts/"
 cp "$top/deploy/Dockerfile.prebuilt" "$work/ctx/Dockerfile"
+old=$(docker image inspect pkm:latest --format '{{.Id}}' 2>/dev/null || true)
 docker build --network host --build-arg "BASE=$base" -t pkm:latest "$work/ctx" >"$work/build.log" 2>&1 ||
   fail "docker build: $(tail -n 5 "$work/build.log")"
+new=$(docker image inspect pkm:latest --format '{{.Id}}')
+if [ -n "$old" ] && [ "$old" != "$new" ]; then docker image rm "$old" >/dev/null 2>&1 || true; fi
 lap "image pkm:latest built, $(docker image inspect pkm:latest --format '{{.Size}}' | awk '{printf "%.0f MB", $1 / 1e6}')"
 
 export PKM_DDS_DOMAIN=$domain
-unset PKM_RIG_CONFIG PKM_CONFIG_DIR PKM_DISCOVERY_SERVER PKM_DISCOVERY_SERVER_ID
+unset PKM_RIG_CONFIG PKM_CONFIG_DIR PKM_DISCOVERY_SERVER PKM_DISCOVERY_SERVER_ID PKM_DEMO_DURATION
 set +e
-timeout 300 docker-compose -f "$compose" -p "$project" --no-ansi up --no-build --exit-code-from demo \
+timeout 300 docker-compose -f "$compose" -p "$project" --ansi never up --no-build --exit-code-from demo \
   >"$work/up.log" 2>&1
 rc=$?
 set -e
@@ -89,10 +91,13 @@ grep -E '^(demo|gateway|estimator|controller|supervisor)_1 ' "$work/up.log" | ta
 grep -q '"finished": true' "$work/up.log" || fail "the demo's report does not say the circle finished"
 rms=$(sed -n 's/.*"rms_error": \([0-9.eE+-]*\).*/\1/p' "$work/up.log" | head -n 1)
 samples=$(sed -n 's/.*"samples": \([0-9]*\).*/\1/p' "$work/up.log" | head -n 1)
-[ -n "$rms" ] && [ -n "$samples" ] || fail "no tracking report (rms_error, samples) in the demo's output"
-awk -v r="$rms" -v n="$samples" 'BEGIN { exit !(n > 1000 && r < 0.01) }' ||
-  fail "the demo's report: $samples samples, RMS tracking error $rms m (wanted > 1000 samples, < 0.01 m)"
-echo "$me: demo circle ran: $samples samples, RMS tracking error $rms m"
+span=$(sed -n 's/.*"duration_s": \([0-9.eE+-]*\).*/\1/p' "$work/up.log" | head -n 1)
+[ -n "$rms" ] && [ -n "$samples" ] && [ -n "$span" ] ||
+  fail "no tracking report (rms_error, samples, duration_s) in the demo's output"
+# ControllerStatus comes at 100 Hz: the 3 s circle (PKM_DEMO_DURATION) gives about 300 samples.
+awk -v r="$rms" -v n="$samples" -v t="$span" 'BEGIN { exit !(n >= 200 && t >= 2.5 && r < 0.01) }' ||
+  fail "the demo's report: $samples samples over $span s, RMS tracking error $rms m (wanted >= 200 samples over >= 2.5 s, RMS < 0.01 m)"
+echo "$me: demo circle ran: $samples samples over $span s, RMS tracking error $rms m"
 
 # Bad input: a missing mechanism file, then a file that is no mechanism description.
 printf 'mechanism:\n  chains: not-a-list\n' >"$work/bad.yaml"
@@ -101,7 +106,7 @@ check_bad() {  # FILE_IN_CONTAINER SERVICE... (environment set by the caller)
   shift
   for s in "$@"; do
     set +e
-    out=$(timeout 60 docker-compose -f "$compose" -p "$project" --no-ansi run --rm --no-deps -T "$s" 2>&1)
+    out=$(timeout 60 docker-compose -f "$compose" -p "$project" --ansi never run --rm --no-deps -T "$s" 2>&1)
     local rc=$?
     set -e
     [ $rc -eq 1 ] || fail "$s with $want: exit $rc, wanted 1: $out"

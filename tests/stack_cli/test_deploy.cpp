@@ -307,6 +307,28 @@ TEST(Deploy, DiscoveryServerScriptRejectsABadAddressInOneLine) {
   EXPECT_NE(r.err.find("no entry for server id 1"), std::string::npos) << r.err;
 }
 
+// The real server (fast-discovery-server) on loopback, entry 1 of a two-server list, stopped by
+// SIGINT as the unit and compose stop it: it must come up with that id and address and shut down.
+TEST(Deploy, DiscoveryServerScriptRunsFastDdsServerForItsEntryAndStopsOnSigint) {
+  if (test::runCommand("command -v fast-discovery-server").exit_code != 0) {
+    GTEST_SKIP() << "fast-discovery-server is not installed (setup.sh installs fastdds-tools)";
+  }
+  const std::string script = (kDeploy / "scripts" / "pkm-discovery-server").string();
+  const int port = 20000 + static_cast<int>(getpid() % 10000);
+  const std::string list =
+      "127.0.0.1:" + std::to_string(port + 1) + ";127.0.0.1:" + std::to_string(port);
+  // The script execs the server, so $! is the server: SIGINT once it says it runs (polled).
+  const auto r = test::runCommand(
+      "log=$(mktemp); PKM_DISCOVERY_SERVER='" + list + "' PKM_DISCOVERY_SERVER_ID=1 " + script +
+      " >$log 2>&1 & pid=$!; i=0; until grep -q 'Server is running' $log; do i=$((i+1)); "
+      "[ $i -gt 300 ] && break; sleep 0.1; done; kill -INT $pid; wait $pid; echo rc=$?; "
+      "cat $log; rm -f $log");
+  EXPECT_NE(r.out.find("rc=0"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("Server ID:          1"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("UDPv4:[127.0.0.1]:" + std::to_string(port)), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("Server shut down"), std::string::npos) << r.out;
+}
+
 TEST(Deploy, DockerfilesStartFromAPlainDebian12AndRunWithoutTheToolchain) {
   const std::string d = readFile(kDeploy / "Dockerfile");
   EXPECT_NE(d.find("ARG BASE=debian:12"), std::string::npos);
