@@ -23,7 +23,7 @@ install(PROGRAMS scripts/pkm-discovery-server scripts/pkm-demo-circle
 install(FILES dds/pkm-profiles.xml config/hkust-rig.yaml config/hkust-rig-can.yaml
         DESTINATION ${PKM_INSTALL_CONFDIR})
 # systemd-sysusers creates the units' `pkm` user from this (the install does not run it).
-install(FILES systemd/pkm.sysusers DESTINATION ${CMAKE_INSTALL_PREFIX}/lib/sysusers.d
+install(FILES systemd/pkm.sysusers DESTINATION lib/sysusers.d
         RENAME pkm.conf)
 
 set(PKM_UNIT_TEMPLATES
