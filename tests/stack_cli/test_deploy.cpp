@@ -49,7 +49,8 @@ TEST(Deploy, DockerComposeConfigIsValid) {
                                   " config -q");
   EXPECT_EQ(r.exit_code, 0) << r.err;
   EXPECT_TRUE(r.err.empty()) << r.err;
-  // What `up` starts by default: the stack and the demo; the Discovery Server on request.
+  // The stack, the demo and the Discovery Server (started only with --profile discovery: the
+  // profiles key is checked below; docker-compose 1.29 lists profiled services here too).
   const auto services = test::runCommand(
       "docker-compose -f " + (kDeploy / "docker-compose.yml").string() + " config --services");
   std::set<std::string> names;
