@@ -56,8 +56,8 @@ TEST(Deploy, DockerComposeConfigIsValid) {
   std::set<std::string> names;
   std::istringstream in(services.out);
   for (std::string l; std::getline(in, l);) names.insert(l);
-  EXPECT_EQ(names,
-            (std::set<std::string>{"gateway", "estimator", "controller", "supervisor", "demo"}))
+  EXPECT_EQ(names, (std::set<std::string>{"gateway", "estimator", "controller", "supervisor",
+                                          "demo", "discovery"}))
       << services.out << services.err;
 }
 
