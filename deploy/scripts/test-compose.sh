@@ -86,7 +86,8 @@ rc=$?
 set -e
 lap "docker-compose up --exit-code-from demo: exit $rc"
 docker-compose -f "$compose" -p "$project" down >/dev/null 2>&1 || true
-grep -E '^(demo|gateway|estimator|controller|supervisor)_1 ' "$work/up.log" | tail -n 40
+grep -E '^demo_1 ' "$work/up.log" || true  # the demo's lines: its steps and the report
+grep -E '^(gateway|estimator|controller|supervisor)_1 ' "$work/up.log" | tail -n 12 || true
 [ $rc -eq 0 ] || fail "docker-compose up --exit-code-from demo exited $rc (log above)"
 grep -q '"finished": true' "$work/up.log" || fail "the demo's report does not say the circle finished"
 rms=$(sed -n 's/.*"rms_error": \([0-9.eE+-]*\).*/\1/p' "$work/up.log" | head -n 1)
