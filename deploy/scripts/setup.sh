@@ -11,6 +11,7 @@ packages=(
   libcairo2-dev
   libfastrtps-dev libfastcdr-dev fastddsgen fastdds-tools
   docker-compose can-utils iproute2
+  cyclonedds-dev cyclonedds-tools
 )
 
 if [ "$(id -u)" -ne 0 ]; then

@@ -63,8 +63,15 @@ eprosima::fastdds::dds::TypeSupport makeTypeSupport(const std::string& name) {
   if (name == "pkm::msg::OperatorCommand") t = new msg::OperatorCommandPubSubType();
   if (name == "pkm::msg::ControllerStatus") t = new msg::ControllerStatusPubSubType();
   if (t == nullptr) throw DdsError("unknown pkm message type " + name);
-  t->auto_fill_type_object(true);
-  t->auto_fill_type_information(true);
+  // Discovery carries type names only (README, "Other DDS tools"). Fast DDS 2.9 sends its
+  // TypeInformation (PID 0x75) as plain XCDR1, but XTypes 1.3 defines it as a mutable struct in
+  // XCDR2: Eclipse Cyclone DDS 0.10 rejects the whole endpoint ("pid 75 (TYPE_INFORMATION)
+  // invalid") and never matches it. The older TypeObject (PID 0x72), which other vendors skip,
+  // crashes Fast DDS 2.9 tools without the pkm types compiled in: they build a DynamicType
+  // from it on a discovery thread and segfault in TypeObjectFactory on JointState's and
+  // DriveStatus's sequences of an enum (tests/interop, fastdds_typeless_probe).
+  t->auto_fill_type_object(false);
+  t->auto_fill_type_information(false);
   return eprosima::fastdds::dds::TypeSupport(t);
 }
 
