@@ -66,6 +66,8 @@ ServiceArgs parseServiceArgs(int argc, char** argv, const std::set<std::string>&
       a.domain = static_cast<int>(integer(0, 232, "a domain id 0..232"));
     } else if (arg == "--lockstep") {
       a.lockstep = true;
+    } else if (arg == "--dds-statistics") {
+      a.dds_statistics = true;
     } else if (arg == "--cycles") {
       a.cycles = integer(0, std::numeric_limits<long long>::max(), "a non-negative integer");
     } else if (arg == "--rt-priority") {
@@ -90,6 +92,7 @@ dds::ParticipantOptions participantOptions(const ServiceArgs& args, const std::s
   o.participant_profile = args.dds_participant;
   o.domain = args.domain;
   o.name = name;
+  o.statistics = args.dds_statistics;
   return o;
 }
 

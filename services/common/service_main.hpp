@@ -19,6 +19,7 @@ struct ServiceArgs {
   std::string dds_participant;  ///< --dds-participant PROFILE (empty: the default)
   int domain = -1;              ///< --domain N (-1: $PKM_DDS_DOMAIN, else 0)
   bool lockstep = false;        ///< --lockstep
+  bool dds_statistics = false;  ///< --dds-statistics (also $PKM_DDS_STATISTICS=1)
   long long cycles = 0;         ///< --cycles N (sim gateway; 0: until signalled)
   int rt_priority = 0;          ///< --rt-priority N: SCHED_FIFO priority 1..99 (0: normal)
   std::map<std::string, std::string> extra;  ///< node-specific --key value options

@@ -39,3 +39,48 @@ add_dependencies(test_interop pkm-sim-gateway pkm-estimator pkm-controller pkm-s
 # One stack at a time (two cores; each test starts four processes).
 gtest_discover_tests(test_interop PROPERTIES LABELS integration RUN_SERIAL TRUE TIMEOUT 300)
 
+# Fast DDS statistics as a monitoring tool reads them: the statistics types come from the
+# types.idl that libfastrtps-dev ships; the library itself has their code, so only the headers
+# are generated here (the generated .cxx is not compiled, nothing is defined twice).
+find_file(FASTDDS_STATISTICS_IDL fastdds/statistics/types.idl REQUIRED)
+set(PKM_STATISTICS_OUT ${CMAKE_CURRENT_BINARY_DIR}/statistics)
+add_custom_command(
+  OUTPUT ${PKM_STATISTICS_OUT}/types.h ${PKM_STATISTICS_OUT}/typesPubSubTypes.h
+  COMMAND ${CMAKE_COMMAND} -E make_directory ${PKM_STATISTICS_OUT}
+  COMMAND ${FASTDDSGEN} -replace -d ${PKM_STATISTICS_OUT} ${FASTDDS_STATISTICS_IDL} > /dev/null
+  DEPENDS ${FASTDDS_STATISTICS_IDL}
+  COMMENT "fastddsgen: headers of Fast DDS's statistics types"
+  VERBATIM)
+add_custom_target(pkm_statistics_headers DEPENDS ${PKM_STATISTICS_OUT}/typesPubSubTypes.h)
+# Fast DDS 2.9 reports history-to-history latency on reliable readers only: the statistics test
+# runs the stack on a copy of the profiles whose lock-step drive_command is reliable.
+file(READ ${PROJECT_SOURCE_DIR}/deploy/dds/pkm-profiles.xml PKM_PROFILES_XML)
+foreach(role writer reader)
+  string(FIND "${PKM_PROFILES_XML}" "profile_name=\"drive_command_lockstep_${role}\"" begin)
+  string(SUBSTRING "${PKM_PROFILES_XML}" 0 ${begin} head)
+  string(SUBSTRING "${PKM_PROFILES_XML}" ${begin} -1 tail)
+  string(FIND "${tail}" "</data_${role}>" end)
+  string(SUBSTRING "${tail}" 0 ${end} block)
+  string(SUBSTRING "${tail}" ${end} -1 rest)
+  string(REPLACE "<kind>BEST_EFFORT</kind>" "<kind>RELIABLE</kind>" block "${block}")
+  set(PKM_PROFILES_XML "${head}${block}${rest}")
+endforeach()
+file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/pkm-profiles-reliable-drive-command.xml "${PKM_PROFILES_XML}")
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS
+             ${PROJECT_SOURCE_DIR}/deploy/dds/pkm-profiles.xml)
+add_executable(test_dds_statistics test_dds_statistics.cpp)
+add_dependencies(test_dds_statistics pkm_statistics_headers pkm-sim-gateway pkm-estimator
+                 pkm-controller pkm-supervisor)
+target_include_directories(test_dds_statistics SYSTEM PRIVATE ${PKM_STATISTICS_OUT})
+target_include_directories(test_dds_statistics PRIVATE ${PROJECT_SOURCE_DIR}/tests/common
+                                                       ${PROJECT_SOURCE_DIR}/tests/stack)
+target_link_libraries(test_dds_statistics PRIVATE pkm::dds fastrtps fastcdr GTest::gtest
+                                                  pkm_warnings)
+target_compile_definitions(test_dds_statistics PRIVATE
+    PKM_RIG_CONFIG="${PROJECT_SOURCE_DIR}/deploy/config/hkust-rig.yaml"
+    PKM_PROFILES="${CMAKE_CURRENT_BINARY_DIR}/pkm-profiles-reliable-drive-command.xml"
+    PKM_SIM_GATEWAY="$<TARGET_FILE:pkm-sim-gateway>"
+    PKM_ESTIMATOR="$<TARGET_FILE:pkm-estimator>"
+    PKM_CONTROLLER="$<TARGET_FILE:pkm-controller>"
+    PKM_SUPERVISOR="$<TARGET_FILE:pkm-supervisor>")
+gtest_discover_tests(test_dds_statistics PROPERTIES LABELS integration RUN_SERIAL TRUE TIMEOUT 300)

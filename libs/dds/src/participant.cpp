@@ -11,6 +11,7 @@
 #include <fastdds/dds/subscriber/qos/DataReaderQos.hpp>
 #include <fastdds/dds/topic/Topic.hpp>
 #include <fastdds/dds/topic/TypeSupport.hpp>
+#include <fastdds/statistics/topic_names.hpp>
 
 #include "type_registry.hpp"
 
@@ -46,6 +47,32 @@ int domainFrom(int requested) {
   }
   return 0;
 }
+
+bool statisticsFrom(bool requested) {
+  if (requested) return true;
+  const char* env = std::getenv("PKM_DDS_STATISTICS");
+  if (env == nullptr || *env == '\0' || std::string(env) == "0") return false;
+  if (std::string(env) == "1") return true;
+  throw DdsError("PKM_DDS_STATISTICS='" + std::string(env) + "' is not 0 or 1");
+}
+
+// Fast DDS statistics (what Fast DDS Monitor shows): the participant property
+// "fastdds.statistics" names the statistics DataWriters to create, ';'-separated. All of them:
+// latencies, throughput, sent / lost / resent data, protocol counters, discovery.
+void enableStatistics(DomainParticipantQos& qos) {
+  namespace st = eprosima::fastdds::statistics;
+  std::string topics;
+  for (const char* t :
+       {st::HISTORY_LATENCY_TOPIC, st::NETWORK_LATENCY_TOPIC, st::PUBLICATION_THROUGHPUT_TOPIC,
+        st::SUBSCRIPTION_THROUGHPUT_TOPIC, st::RTPS_SENT_TOPIC, st::RTPS_LOST_TOPIC,
+        st::RESENT_DATAS_TOPIC, st::HEARTBEAT_COUNT_TOPIC, st::ACKNACK_COUNT_TOPIC,
+        st::NACKFRAG_COUNT_TOPIC, st::GAP_COUNT_TOPIC, st::DATA_COUNT_TOPIC, st::PDP_PACKETS_TOPIC,
+        st::EDP_PACKETS_TOPIC, st::DISCOVERY_TOPIC, st::SAMPLE_DATAS_TOPIC,
+        st::PHYSICAL_DATA_TOPIC}) {
+    topics += (topics.empty() ? "" : ";") + std::string(t);
+  }
+  qos.properties().properties().emplace_back("fastdds.statistics", topics);
+}
 }  // namespace
 
 Participant::Participant(const ParticipantOptions& options)
@@ -67,6 +94,7 @@ Participant::Participant(const ParticipantOptions& options)
     throw DdsError(profiles_file_ + ": no participant profile '" + profile + "'");
   }
   if (!options.name.empty()) qos.name(options.name);
+  if (statisticsFrom(options.statistics)) enableStatistics(qos);
   registerTypes();  // before discovery threads exist (see topics.cpp)
   participant_ = factory->create_participant(static_cast<DomainId_t>(domain_), qos);
   if (participant_ == nullptr) throw DdsError("cannot create the DDS participant");

@@ -30,6 +30,9 @@ struct ParticipantOptions {
   std::string participant_profile;
   int domain = -1;   ///< -1: $PKM_DDS_DOMAIN, else 0
   std::string name;  ///< participant name (shown by tools)
+  /// Fast DDS statistics DataWriters (_fastdds_statistics_* topics, for Fast DDS Monitor).
+  /// false: on only if $PKM_DDS_STATISTICS is 1.
+  bool statistics = false;
 };
 
 /// The default profiles file: $PKM_DDS_PROFILES, else deploy/dds/pkm-profiles.xml of the

@@ -1,0 +1,165 @@
+// Fast DDS statistics of the running stack (issue 13): with --dds-statistics every service
+// publishes the _fastdds_statistics_* topics that Fast DDS Monitor reads. This test reads them
+// as such a tool does, with Fast DDS's statistics types, and finds the history-to-history
+// latency of pkm/drive_command (controller's writer -> gateway's reader).
+// Fast DDS 2.9 reports history latency on reliable readers only (measured: none on the
+// best-effort cyclic topics), so the stack here runs on a copy of the profiles whose lock-step
+// drive_command is reliable (CMakeLists.txt; DESIGN allows reliable lock-step profiles).
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <condition_variable>
+#include <cstring>
+#include <map>
+#include <mutex>
+#include <set>
+
+#include <fastdds/dds/domain/DomainParticipant.hpp>
+#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/dds/domain/DomainParticipantListener.hpp>
+#include <fastdds/dds/subscriber/DataReader.hpp>
+#include <fastdds/dds/subscriber/SampleInfo.hpp>
+#include <fastdds/dds/subscriber/Subscriber.hpp>
+#include <fastdds/dds/topic/Topic.hpp>
+#include <fastdds/dds/topic/TypeSupport.hpp>
+#include <fastdds/statistics/dds/subscriber/qos/DataReaderQos.hpp>
+#include <fastdds/statistics/topic_names.hpp>
+
+#include <typesPubSubTypes.h>  // fastddsgen of Fast DDS's own statistics/types.idl
+
+#include "private_network.hpp"
+#include "stack_harness.hpp"
+
+namespace pkm::test {
+namespace {
+
+namespace fdds = eprosima::fastdds::dds;
+namespace rtps = eprosima::fastrtps::rtps;
+namespace st = eprosima::fastdds::statistics;
+
+std::string guidText(const std::uint8_t* prefix, const std::uint8_t* entity) {
+  std::string s;
+  char b[4];
+  for (int i = 0; i < 12; ++i) {
+    std::snprintf(b, sizeof b, "%02x", prefix[i]);
+    s += b;
+  }
+  s += '|';
+  for (int i = 0; i < 4; ++i) {
+    std::snprintf(b, sizeof b, "%02x", entity[i]);
+    s += b;
+  }
+  return s;
+}
+std::string guidText(const rtps::GUID_t& g) {
+  return guidText(g.guidPrefix.value, g.entityId.value);
+}
+std::string guidText(const st::detail::GUID_s& g) {
+  return guidText(g.guidPrefix().value().data(), g.entityId().value().data());
+}
+std::string prefixText(const rtps::GuidPrefix_t& p) {
+  return guidText(p.value, rtps::c_EntityId_Unknown.value).substr(0, 24);
+}
+
+// What discovery tells about the stack: endpoint GUID -> topic, participant -> name.
+class Discovered : public fdds::DomainParticipantListener {
+ public:
+  void on_participant_discovery(fdds::DomainParticipant*,
+                                rtps::ParticipantDiscoveryInfo&& info) override {
+    std::lock_guard<std::mutex> lock(mutex);
+    participant_name[prefixText(info.info.m_guid.guidPrefix)] =
+        info.info.m_participantName.to_string();
+  }
+  void on_publisher_discovery(fdds::DomainParticipant*, rtps::WriterDiscoveryInfo&& info) override {
+    std::lock_guard<std::mutex> lock(mutex);
+    writer_topic[guidText(info.info.guid())] = info.info.topicName().to_string();
+  }
+  void on_subscriber_discovery(fdds::DomainParticipant*,
+                               rtps::ReaderDiscoveryInfo&& info) override {
+    std::lock_guard<std::mutex> lock(mutex);
+    reader_topic[guidText(info.info.guid())] = info.info.topicName().to_string();
+  }
+
+  std::mutex mutex;
+  std::map<std::string, std::string> participant_name, writer_topic, reader_topic;
+};
+
+TEST(StackStatistics, DdsStatisticsReportsTheDriveCommandHistoryLatency) {
+  Stack stack;
+  stack.setCommonArgs({"--dds-statistics"});
+  stack.startAll();
+  ASSERT_TRUE(stack.waitMode(msg::MODE_READY, 30s)) << stack.logs();
+
+  auto* factory = fdds::DomainParticipantFactory::get_instance();
+  fdds::DomainParticipantQos pqos;
+  ASSERT_EQ(factory->get_participant_qos_from_profile("pkm_participant", pqos),
+            eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK);
+  pqos.name("statistics-monitor-test");
+  Discovered discovered;
+  fdds::DomainParticipant* p = factory->create_participant(stack.domain(), pqos, &discovered);
+  ASSERT_NE(p, nullptr);
+  fdds::TypeSupport type(new st::WriterReaderDataPubSubType());
+  ASSERT_EQ(type.register_type(p), eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK);
+  fdds::Topic* topic =
+      p->create_topic(st::HISTORY_LATENCY_TOPIC, type.get_type_name(), fdds::TOPIC_QOS_DEFAULT);
+  fdds::Subscriber* sub = p->create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT);
+  fdds::DataReader* reader = sub->create_datareader(topic, st::dds::STATISTICS_DATAREADER_QOS);
+  ASSERT_NE(reader, nullptr);
+
+  // Wait (bounded) for a latency sample of the drive_command writer -> reader pair.
+  bool found = false;
+  float latency = 0;
+  std::set<std::string> reporting;  // participants whose latency samples arrived
+  const auto until = std::chrono::steady_clock::now() + 60s;
+  st::WriterReaderData d;
+  fdds::SampleInfo info;
+  while (!found && std::chrono::steady_clock::now() < until) {
+    reader->wait_for_unread_message(eprosima::fastrtps::Duration_t(0, 100000000));
+    while (reader->take_next_sample(&d, &info) ==
+           eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK) {
+      if (!info.valid_data) continue;
+      std::lock_guard<std::mutex> lock(discovered.mutex);
+      reporting.insert(guidText(d.reader_guid()).substr(0, 24));
+      const auto w = discovered.writer_topic.find(guidText(d.writer_guid()));
+      const auto r = discovered.reader_topic.find(guidText(d.reader_guid()));
+      if (w != discovered.writer_topic.end() && r != discovered.reader_topic.end() &&
+          w->second == "pkm/drive_command" && r->second == "pkm/drive_command") {
+        found = true;
+        latency = d.data();
+      }
+    }
+  }
+  std::string names;
+  {
+    std::lock_guard<std::mutex> lock(discovered.mutex);
+    for (const auto& pr : reporting) {
+      const auto n = discovered.participant_name.find(pr);
+      names += " " + (n == discovered.participant_name.end() ? pr : n->second);
+    }
+  }
+  p->delete_contained_entities();
+  factory->delete_participant(p);
+  ASSERT_TRUE(found) << "no history latency of pkm/drive_command on " << st::HISTORY_LATENCY_TOPIC
+                     << "; latency samples came from:" << names << "\n"
+                     << stack.logs();
+  EXPECT_TRUE(std::isfinite(latency));
+  EXPECT_GT(latency, 0.0f);
+  std::printf("statistics: pkm/drive_command history-to-history latency %.0f ns; reporting:%s\n",
+              static_cast<double>(latency), names.c_str());
+}
+
+}  // namespace
+}  // namespace pkm::test
+
+int main(int argc, char** argv) {
+  ::testing::InitGoogleTest(&argc, argv);
+  // Listing the tests (gtest_discover_tests at build time) needs no network.
+  const std::string network =
+      ::testing::GTEST_FLAG(list_tests) ? std::string() : pkm::test::enterPrivateNetwork();
+  if (!network.empty()) {
+    std::fprintf(stderr, "%s\n", network.c_str());
+    return 1;
+  }
+  return RUN_ALL_TESTS();
+}
