@@ -12,6 +12,7 @@ add_subdirectory(fuzz)
 add_subdirectory(services)
 add_subdirectory(stack_cli)
 add_subdirectory(stack)
+add_subdirectory(interop)
 
 # The main job's build target (deploy/scripts/run-main.sh): pkm and the services, no test or
 # benchmark (read from ninja's own graph).
@@ -21,3 +22,4 @@ if(CMAKE_GENERATOR MATCHES "Ninja")
                    ${CMAKE_MAKE_PROGRAM} ${CMAKE_BINARY_DIR})
   set_tests_properties(main_job_target PROPERTIES LABELS cli)
 endif()
+

@@ -32,6 +32,7 @@ packages=(
   systemd                   # systemd-analyze verify of the installed units (test_deploy)
   docker.io debootstrap     # the compose test: dockerd started by hand, a minbase base image
   docker-compose can-utils iproute2
+  cyclonedds-dev cyclonedds-tools
 )
 
 case "${1:-}" in
