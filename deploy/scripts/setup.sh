@@ -11,6 +11,8 @@ packages=(
   libcairo2-dev
   libfastrtps-dev libfastcdr-dev fastddsgen fastdds-tools
   docker-compose can-utils iproute2
+  # the CAN tests' QEMU guest (tests/guest/run-in-guest.sh): Debian's kernel, not booted here
+  qemu-system-x86 linux-image-amd64 busybox-static cpio kmod xz-utils
 )
 
 if [ "$(id -u)" -ne 0 ]; then

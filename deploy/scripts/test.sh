@@ -10,7 +10,10 @@ echo "== build (RelWithDebInfo, -Werror)"
 echo "== tests"
 # Shared-memory segments left by killed Fast DDS processes stall new participants.
 fastdds shm clean >/dev/null 2>&1 || true
-ctest --test-dir "$top/build" --output-on-failure -j "$jobs"
+ctest --test-dir "$top/build" --output-on-failure -j "$jobs" -LE guest
+echo "== CAN tests on a real Linux CAN stack, in a QEMU guest (tests/guest)"
+"$top/tests/guest/run-in-guest.sh" --check || echo "(the guest tests below are skipped)"
+ctest --test-dir "$top/build" --output-on-failure -L guest
 
 echo "== build the unit tests (ASan + UBSan)"
 cmake -S "$top" -B "$top/build-asan" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DPKM_WERROR=ON \
