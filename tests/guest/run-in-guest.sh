@@ -19,7 +19,8 @@
 # 125 when the guest booted but did not run the command (its console: DIR/guest-console.log);
 # 77 when the guest cannot be started here (no qemu, no kernel or modules, no busybox), with
 # the reason on stderr: the exit code ctest treats as a skip (SKIP_RETURN_CODE 77).
-# Only loopback and vcan0 exist in the guest (no network device).
+# Only loopback and vcan0 exist in the guest (no network device). no_timer_check: under TCG on
+# a loaded host the kernel's IO-APIC timer check fails and it panics at boot.
 set -euo pipefail
 
 timeout_s=300
@@ -193,7 +194,7 @@ t0=$(date +%s%N)
 "$qemu" -nodefaults -no-user-config -machine pc,accel=$accel -cpu max -smp 2 -m 1024 \
   -display none -no-reboot \
   -kernel "$boot_kernel" -initrd "$initrd" \
-  -append "console=ttyS0 quiet panic=-1 rdinit=/init pkm.out=$out" \
+  -append "console=ttyS0 quiet panic=-1 no_timer_check rdinit=/init pkm.out=$out" \
   -serial "file:$out/guest-console.log" \
   -virtfs local,path=/,mount_tag=host,security_model=none,readonly=on,multidevs=remap \
   -virtfs "local,path=$out,mount_tag=out,security_model=none,multidevs=remap" \
