@@ -7,6 +7,7 @@
 
 #include <spdlog/spdlog.h>
 
+#include "can_cycle_io.hpp"
 #include "event_log.hpp"
 #include "gateway_safety.hpp"
 #include "operator_gate.hpp"
@@ -101,6 +102,7 @@ struct DriveGatewayNode::Impl {
     network.configure(can.network);
     if (network.size() != n) throw std::runtime_error("drives_can: one drive per actuated joint");
     port = canopen::openTransport(spec, canopen::TransportRole::kNode);
+    io.attach(*port);
     tau_next.setZero(n);
     tau_cmd.setZero(n);
     qa.setZero(n);
@@ -132,41 +134,10 @@ struct DriveGatewayNode::Impl {
     }
   }
 
-  // ---- CAN --------------------------------------------------------------------------------
-  void flush() {
-    canopen::Frame f;
-    while (out.pop(f)) {
-      const canopen::IoStatus st = port->send(f);
-      if (st != canopen::IoStatus::kOk) {
-        ++send_failures;
-        send_failed_this_cycle = true;
-        if (st == canopen::IoStatus::kClosed) transport_closed = true;
-      }
-    }
-  }
-
-  // Once per cycle: a closed transport, or sends failing kTransportCycles cycles in a row (a
-  // lost RPDO leaves the drive on its previous torque), latch every drive unreachable.
-  void checkTransport() {
-    failed_cycles = send_failed_this_cycle ? failed_cycles + 1 : 0;
-    send_failed_this_cycle = false;
-    if (transport_closed || failed_cycles >= kTransportCycles) {
-      network.onTransportFailure(failed_cycles);
-      transport_closed = false;
-    }
-  }
-
-  void drain() {
-    canopen::Frame f;
-    for (int i = 0; i < 1024; ++i) {
-      const canopen::IoStatus st = port->receive(f);
-      if (st == canopen::IoStatus::kMalformed) continue;
-      if (st == canopen::IoStatus::kClosed) transport_closed = true;
-      if (st != canopen::IoStatus::kOk) break;
-      network.onFrame(f, monotonicNs(), out);
-    }
-    flush();
-  }
+  // ---- CAN (can_cycle_io.hpp) -----------------------------------------------------------------
+  void flush() { io.flush(); }
+  void checkTransport() { io.checkTransport(); }
+  void drain() { io.drain(); }
 
   void handleEvents() {
     canopen::NetworkEvent e;
@@ -186,16 +157,7 @@ struct DriveGatewayNode::Impl {
   /// Receives and polls until timeout_ns passes (or `until` returns true).
   template <class Pred>
   void serviceFor(long long timeout_ns, Pred until) {
-    const long long end = monotonicNs() + timeout_ns;
-    while (true) {
-      drain();
-      network.poll(monotonicNs(), out);
-      flush();
-      if (until()) break;
-      const long long left = end - monotonicNs();
-      if (left <= 0) break;
-      port->waitReadable(std::min(left, 1'000'000LL));
-    }
+    io.serviceFor(timeout_ns, until);
     handleEvents();
   }
 
@@ -484,7 +446,8 @@ struct DriveGatewayNode::Impl {
   EventLog log{"drive-gateway"};
   canopen::DriveNetwork network;
   std::unique_ptr<canopen::CanTransport> port;
-  canopen::FrameQueue<512> out;
+  CanCycleIo::Queue out;
+  CanCycleIo io{network, out};
   int n = 0;
   msg::JointState js;
   msg::DriveStatus ds;
@@ -495,11 +458,8 @@ struct DriveGatewayNode::Impl {
   OperatorGate gate{guard.limits().num_drives, guard.limits().joint};
   bool status_due = true, last_faults = false;
   bool last_tripped = true, command_seen_for_cycle = false;
-  std::uint64_t late_cycles = 0, cycle = 0, send_failures = 0;
+  std::uint64_t late_cycles = 0, cycle = 0;
   bool commanded = false;  ///< a valid command has been accepted
-  static constexpr std::uint32_t kTransportCycles = 3;
-  std::uint32_t failed_cycles = 0;
-  bool send_failed_this_cycle = false, transport_closed = false;
   long long period_ns = 1000000, status_every = 100;
 };
 
