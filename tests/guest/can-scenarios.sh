@@ -89,6 +89,10 @@ bus_mark() {
 stop_candump() {
   bus_mark
   kill "${pids[0]}"; wait "${pids[0]}" 2>/dev/null || true
+  # Bus order = the kernel's timestamp of each frame (when it entered the stack): with two
+  # CPUs candump may read a TPDO before the SYNC it answers (run-in-guest.sh). Stable sort.
+  mv "$dir/candump.log" "$dir/candump-read-order.log"
+  sort -s -k1,1 "$dir/candump-read-order.log" >"$dir/candump.log"
 }
 "$emulator" --config "$config" --transport socketcan:vcan0 >"$dir/emulator.log" 2>&1 &
 emu_pid=$!

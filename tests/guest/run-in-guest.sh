@@ -20,9 +20,10 @@
 # 77 when the guest cannot be started here (no qemu, no kernel or modules, no busybox), with
 # the reason on stderr: the exit code ctest treats as a skip (SKIP_RETURN_CODE 77).
 # Only loopback and vcan0 exist in the guest (no network device). no_timer_check: under TCG on
-# a loaded host the kernel's IO-APIC timer check fails and it panics at boot. One vCPU: with
-# two, vcan delivers each sender's frames from its own CPU's backlog, and a socket (candump) may
-# see a drive's TPDO before the SYNC that caused it (seen in the foreign scenario).
+# a loaded host the kernel's IO-APIC timer check fails and it panics at boot. Two vCPUs (with
+# one, cangen's flood starves the emulator): vcan then delivers each sender's frames from its
+# own CPU's backlog, so a socket's read order may put a drive's TPDO before the SYNC it answers;
+# the kernel's timestamps (candump -L) keep the bus order.
 set -euo pipefail
 
 timeout_s=300
@@ -193,7 +194,7 @@ rm -f "$out"/guest-rc "$out"/guest-booted "$out"/guest-output.log "$out"/guest-c
 accel=tcg
 if [ -w /dev/kvm ]; then accel=kvm; fi
 t0=$(date +%s%N)
-"$qemu" -nodefaults -no-user-config -machine pc,accel=$accel -cpu max -smp 1 -m 1024 \
+"$qemu" -nodefaults -no-user-config -machine pc,accel=$accel -cpu max -smp 2 -m 1024 \
   -display none -no-reboot \
   -kernel "$boot_kernel" -initrd "$initrd" \
   -append "console=ttyS0 quiet panic=-1 no_timer_check rdinit=/init pkm.out=$out" \
