@@ -83,8 +83,11 @@ bus_mark() {
   mark=$((mark + 1))
   local m
   m=$(printf '77E#%02X' "$mark")
-  cansend vcan0 "$m"
-  wait_for "$dir/candump.log" "$m\$" 20 || die "candump did not log the mark $m"
+  local end=$(($(date +%s) + 20))
+  # Sent again until logged: candump may not have bound its socket yet at the first one.
+  until cansend vcan0 "$m" && wait_for "$dir/candump.log" "$m\$" 1; do
+    [ "$(date +%s)" -lt "$end" ] || die "candump did not log the mark $m"
+  done
 }
 stop_candump() {
   bus_mark
