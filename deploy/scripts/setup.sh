@@ -33,6 +33,8 @@ packages=(
   docker.io debootstrap     # the compose test: dockerd started by hand, a minbase base image
   docker-compose can-utils iproute2
   cyclonedds-dev cyclonedds-tools
+  # the CAN tests' QEMU guest (tests/guest/run-in-guest.sh): Debian's kernel, not booted here
+  qemu-system-x86 linux-image-amd64 busybox-static cpio kmod xz-utils
 )
 
 case "${1:-}" in
