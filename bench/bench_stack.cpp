@@ -11,6 +11,9 @@
 // rig's configuration, `--rt-priority`; the ping-pong then runs at the same priority).
 // Usage: bench_stack [--seconds S] [--pings N] [--rt-priority P] [--only loop|lockstep]
 //                    [--dds-participant PROFILE]   (every part; $PKM_DDS_PARTICIPANT too)
+//                    [--discovery-server IP:PORT[;IP:PORT]]   (every participant of every
+//                    part discovers through that running `fastdds discovery`;
+//                    $PKM_DISCOVERY_SERVER too)
 
 #include <sched.h>
 #include <sys/wait.h>
@@ -251,18 +254,28 @@ int main(int argc, char** argv) {
   int rt = 80;
   std::string only;  // "loop" or "lockstep": one part only
   std::string profile;
+  std::string servers;
   for (int i = 1; i + 1 < argc; i += 2) {
     if (std::strcmp(argv[i], "--seconds") == 0) seconds = std::atof(argv[i + 1]);
     if (std::strcmp(argv[i], "--pings") == 0) pings = std::atoi(argv[i + 1]);
     if (std::strcmp(argv[i], "--rt-priority") == 0) rt = std::atoi(argv[i + 1]);
     if (std::strcmp(argv[i], "--only") == 0) only = argv[i + 1];
     if (std::strcmp(argv[i], "--dds-participant") == 0) profile = argv[i + 1];
+    if (std::strcmp(argv[i], "--discovery-server") == 0) servers = argv[i + 1];
   }
   const int base = 150 + static_cast<int>(getpid() % 40);
   bool all_met = true;
   // The harness and every service it starts take the participant profile from the environment.
   if (!profile.empty()) setenv("PKM_DDS_PARTICIPANT", profile.c_str(), 1);
   std::printf("participant profile: %s\n", dds::defaultParticipantProfile().c_str());
+  if (!servers.empty()) {
+    dds::parseDiscoveryServers(servers, "--discovery-server");  // throws: one line, exit 1
+    setenv("PKM_DISCOVERY_SERVER", servers.c_str(), 1);
+  }
+  std::string source;
+  const std::string in_force = dds::defaultDiscoveryServers(&source);
+  std::printf("discovery: %s\n",
+              in_force.empty() ? "multicast (the profile's)" : (source + "=" + in_force).c_str());
 
   for (const int prio : {0, rt}) {
     if (only == "lockstep") break;

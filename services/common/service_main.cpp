@@ -64,6 +64,9 @@ ServiceArgs parseServiceArgs(int argc, char** argv, const std::set<std::string>&
       a.dds_participant = value();
     } else if (arg == "--domain") {
       a.domain = static_cast<int>(integer(0, 232, "a domain id 0..232"));
+    } else if (arg == "--discovery-server") {
+      a.discovery_servers = value();
+      dds::parseDiscoveryServers(a.discovery_servers, arg);  // throws on a malformed list
     } else if (arg == "--lockstep") {
       a.lockstep = true;
     } else if (arg == "--cycles") {
@@ -90,6 +93,8 @@ dds::ParticipantOptions participantOptions(const ServiceArgs& args, const std::s
   o.participant_profile = args.dds_participant;
   o.domain = args.domain;
   o.name = name;
+  o.discovery_servers = args.discovery_servers;
+  o.discovery_role = dds::DiscoveryRole::kClient;
   return o;
 }
 

@@ -18,9 +18,12 @@ struct ServiceArgs {
   std::string dds_profiles;     ///< --dds-profiles FILE (empty: the default)
   std::string dds_participant;  ///< --dds-participant PROFILE (empty: the default)
   int domain = -1;              ///< --domain N (-1: $PKM_DDS_DOMAIN, else 0)
-  bool lockstep = false;        ///< --lockstep
-  long long cycles = 0;         ///< --cycles N (sim gateway; 0: until signalled)
-  int rt_priority = 0;          ///< --rt-priority N: SCHED_FIFO priority 1..99 (0: normal)
+  /// --discovery-server IP:PORT[;IP:PORT] (empty: $PKM_DISCOVERY_SERVER, else
+  /// $ROS_DISCOVERY_SERVER, else multicast discovery)
+  std::string discovery_servers;
+  bool lockstep = false;  ///< --lockstep
+  long long cycles = 0;   ///< --cycles N (sim gateway; 0: until signalled)
+  int rt_priority = 0;    ///< --rt-priority N: SCHED_FIFO priority 1..99 (0: normal)
   std::map<std::string, std::string> extra;  ///< node-specific --key value options
 };
 

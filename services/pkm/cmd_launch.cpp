@@ -27,6 +27,7 @@ namespace pkm::cli {
 extern const char* const kLaunchHelp =
     "usage: pkm launch sim|can-sim [--config FILE] [--lockstep] [--domain N]\n"
     "                      [--dds-profiles FILE] [--dds-participant PROFILE]\n"
+    "                      [--discovery-server IP:PORT[;IP:PORT]]\n"
     "                      [--rt-priority N] [--transport SPEC]\n"
     "                      [--demo [--out DIR] [--demo-duration S] [--error-bound M]]\n"
     "                      [--services LIST] [--bin-dir DIR] [--cycles N]\n"
@@ -58,6 +59,10 @@ extern const char* const kLaunchHelp =
     "                     where multicast is absent (default $PKM_DDS_PARTICIPANT, else\n"
     "                     pkm_participant). The other participants on the domain (pkm status,\n"
     "                     monitoring tools) must be able to discover it\n"
+    "  --discovery-server IP:PORT[;IP:PORT]  discover through Fast DDS Discovery Server(s)\n"
+    "                     (server id = position, a second address is a backup) instead of\n"
+    "                     multicast; passed to every service (default $PKM_DISCOVERY_SERVER,\n"
+    "                     else $ROS_DISCOVERY_SERVER)\n"
     "  --rt-priority N    SCHED_FIFO priority of the cyclic services (gateway, estimator,\n"
     "                     controller, emulator; the supervisor gets N-10), with memory locked;\n"
     "                     0 for normal scheduling. Default 80 in real-time mode, 0 with\n"
@@ -199,6 +204,7 @@ int runLaunch(const std::vector<std::string>& argv_in) {
   }
   const int domain = ddsDomain(args);
   const std::string participant_profile = args.get("dds-participant", "");
+  const std::string discovery_servers = ddsDiscoveryServers(args);
   std::string bin_dir = args.get("bin-dir", "");
   if (bin_dir.empty()) {
     if (const char* env = std::getenv("PKM_BIN_DIR"); env != nullptr) bin_dir = env;
@@ -225,6 +231,9 @@ int runLaunch(const std::vector<std::string>& argv_in) {
                        {"--dds-profiles", profiles, "--domain", std::to_string(domain)});
       if (!participant_profile.empty()) {
         spec.args.insert(spec.args.end(), {"--dds-participant", participant_profile});
+      }
+      if (!discovery_servers.empty()) {
+        spec.args.insert(spec.args.end(), {"--discovery-server", discovery_servers});
       }
       if (args.has("lockstep")) spec.args.push_back("--lockstep");
       if (can && s.name == "gateway") spec.args.insert(spec.args.end(), {"--transport", transport});
@@ -259,6 +268,8 @@ int runLaunch(const std::vector<std::string>& argv_in) {
       po.participant_profile = participant_profile;
       po.domain = domain;
       po.name = "pkm-launch";
+      po.discovery_servers = discovery_servers;
+      po.discovery_role = dds::DiscoveryRole::kSuperClient;
       dds::Participant participant(po);
       bool up = false;
       {
@@ -273,8 +284,8 @@ int runLaunch(const std::vector<std::string>& argv_in) {
         } else if (!stop) {
           std::string missing;
           for (const auto& m : ready.missing()) missing += (missing.empty() ? "" : ", ") + m;
-          failure =
-              "stack not up after " + args.get("ready-timeout", "30") + " s: missing " + missing;
+          failure = "stack not up after " + args.get("ready-timeout", "30") + " s: missing " +
+                    missing + unansweredServers(participant);
           children.log(failure, true);
         } else {
           failure = "stopped before the stack was up";

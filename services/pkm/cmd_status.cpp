@@ -40,7 +40,8 @@ extern const char* const kStatusHelp =
     "                  gateway,estimator,controller,supervisor)\n"
     "  --config FILE   mechanism YAML for the joint names (default $PKM_CONFIG, else the\n"
     "                  source tree's deploy/config/hkust-rig.yaml)\n"
-    "  --domain N, --dds-profiles FILE   as for every service\n";
+    "  --domain N, --dds-profiles FILE, --discovery-server IP:PORT[;IP:PORT]   as for\n"
+    "                  every service\n";
 
 namespace {
 
@@ -191,7 +192,8 @@ int waitReady(const Args& args) {
   std::string missing;
   for (const auto& m : ready.missing()) missing += (missing.empty() ? "" : ", ") + m;
   throw std::runtime_error("stack not up after " + args.get("timeout", "30") + " s on domain " +
-                           std::to_string(participant.domain()) + ": missing " + missing);
+                           std::to_string(participant.domain()) + ": missing " + missing +
+                           unansweredServers(participant));
 }
 
 }  // namespace

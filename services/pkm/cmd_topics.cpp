@@ -23,6 +23,8 @@ extern const char* const kTopicsHelp =
     "  --domain N      DDS domain id (default $PKM_DDS_DOMAIN, else 0)\n"
     "  --dds-profiles  Fast DDS XML profiles (default $PKM_DDS_PROFILES, else the source\n"
     "                  tree's deploy/dds/pkm-profiles.xml)\n"
+    "  --discovery-server IP:PORT[;IP:PORT]  Fast DDS Discovery Server(s) instead of\n"
+    "                  multicast (default $PKM_DISCOVERY_SERVER, else $ROS_DISCOVERY_SERVER)\n"
     "  --json          machine-readable output\n";
 
 extern const char* const kEchoHelp =
@@ -36,7 +38,8 @@ extern const char* const kEchoHelp =
     "writers.\n"
     "  --count N     stop after N samples\n"
     "  --timeout S   fail (exit 1) if no sample has arrived after S seconds (default: wait)\n"
-    "  --json        one JSON object per line and sample\n";
+    "  --json        one JSON object per line and sample\n"
+    "  --domain N, --dds-profiles FILE, --discovery-server LIST   as for pkm topics\n";
 
 namespace {
 
@@ -85,7 +88,7 @@ int runTopics(const std::vector<std::string>& argv) {
     return 0;
   }
   const auto duration = secondsOption(args, "duration", 1.0);
-  const DiscoverySnapshot snap = discover(ddsProfiles(args), ddsDomain(args), duration);
+  const DiscoverySnapshot snap = discover(participantOptions(args, "pkm-topics-live"), duration);
   if (json) {
     Json parts = Json::array();
     for (const auto& p : snap.participants) {

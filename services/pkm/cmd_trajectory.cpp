@@ -28,6 +28,8 @@ namespace pkm::cli {
   "  --domain N      DDS domain id (default $PKM_DDS_DOMAIN, else 0)\n"                         \
   "  --dds-profiles  Fast DDS XML profiles (default $PKM_DDS_PROFILES, else the source\n"       \
   "                  tree's deploy/dds/pkm-profiles.xml)\n"                                     \
+  "  --discovery-server IP:PORT[;IP:PORT]  Fast DDS Discovery Server(s) instead of\n"           \
+  "                  multicast (default $PKM_DISCOVERY_SERVER, else $ROS_DISCOVERY_SERVER)\n"   \
   "  --json          machine-readable result\n"
 
 extern const char* const kMoveHelp =

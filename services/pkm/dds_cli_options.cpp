@@ -10,6 +10,7 @@ namespace pkm::cli {
 std::set<std::string> ddsValueOptions(std::set<std::string> more) {
   more.insert("domain");
   more.insert("dds-profiles");
+  more.insert("discovery-server");
   return more;
 }
 
@@ -38,12 +39,28 @@ std::string ddsProfiles(const Args& args) {
   return ec ? file : abs.string();
 }
 
+std::string ddsDiscoveryServers(const Args& args) {
+  std::string source = "--discovery-server";
+  const std::string text = args.has("discovery-server") ? args.get("discovery-server")
+                                                        : dds::defaultDiscoveryServers(&source);
+  if (args.has("discovery-server") || !text.empty()) {
+    try {
+      dds::parseDiscoveryServers(text, source);
+    } catch (const dds::DdsError& e) {
+      throw UsageError(e.what());
+    }
+  }
+  return text;
+}
+
 dds::ParticipantOptions participantOptions(const Args& args, const std::string& name) {
   prebuildDdsTypes();  // before the process's first participant
   dds::ParticipantOptions o;
   o.profiles_file = ddsProfiles(args);
   o.domain = ddsDomain(args);
   o.name = name;
+  o.discovery_servers = ddsDiscoveryServers(args);
+  o.discovery_role = dds::DiscoveryRole::kSuperClient;
   return o;
 }
 

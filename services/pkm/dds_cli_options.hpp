@@ -22,7 +22,12 @@ int ddsDomain(const Args& args);
 /// source tree (made absolute, so that children started elsewhere find it too).
 std::string ddsProfiles(const Args& args);
 
-/// The participant options of a command (and the Fast DDS workaround of
+/// --discovery-server LIST, else $PKM_DISCOVERY_SERVER, else $ROS_DISCOVERY_SERVER, else ""
+/// (multicast discovery); a malformed list is a UsageError naming the option or variable.
+std::string ddsDiscoveryServers(const Args& args);
+
+/// The participant options of a command (a Discovery Server SUPER_CLIENT when a server list
+/// is in force: the command line watches every endpoint) (and the Fast DDS workaround of
 /// dds_fastdds_workaround.hpp, so call it before creating the participant).
 dds::ParticipantOptions participantOptions(const Args& args, const std::string& name);
 

@@ -110,8 +110,9 @@ class Listener : public DomainParticipantListener {
 
 }  // namespace
 
-DiscoverySnapshot discover(const std::string& profiles_file, int domain,
+DiscoverySnapshot discover(const dds::ParticipantOptions& options,
                            std::chrono::milliseconds duration) {
+  const std::string& profiles_file = options.profiles_file;
   // Fast DDS 2.9 builds a DynamicType from the TypeObject of every endpoint it discovers;
   // without the pkm types registered first that crashes inside TypeObjectFactory.
   prebuildDdsTypes();
@@ -124,10 +125,11 @@ DiscoverySnapshot discover(const std::string& profiles_file, int domain,
       ReturnCode_t::RETCODE_OK) {
     throw dds::DdsError(profiles_file + ": no participant profile 'pkm_participant'");
   }
-  qos.name("pkm-topics-live");
+  qos.name(options.name);
+  dds::applyDiscoveryServers(qos, options);
   Listener listener;
   DomainParticipant* p =
-      factory->create_participant(static_cast<DomainId_t>(domain), qos, &listener);
+      factory->create_participant(static_cast<DomainId_t>(options.domain), qos, &listener);
   if (p == nullptr) throw dds::DdsError("cannot create the DDS participant");
   std::this_thread::sleep_for(duration);  // discovery runs on Fast DDS's threads
   p->set_listener(nullptr);

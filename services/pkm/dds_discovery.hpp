@@ -6,6 +6,8 @@
 #include <string>
 #include <vector>
 
+#include "pkm/dds/participant.hpp"
+
 namespace pkm::cli {
 
 struct DiscoveredParticipant {
@@ -28,8 +30,9 @@ struct DiscoverySnapshot {
 };
 
 /// Listens on the domain for `duration` with a participant made from the profiles file's
-/// participant profile and returns what it discovered (not itself). Throws dds::DdsError.
-DiscoverySnapshot discover(const std::string& profiles_file, int domain,
+/// participant profile (and options' Discovery Servers) and returns what it discovered (not
+/// itself). Throws dds::DdsError.
+DiscoverySnapshot discover(const dds::ParticipantOptions& options,
                            std::chrono::milliseconds duration);
 
 }  // namespace pkm::cli

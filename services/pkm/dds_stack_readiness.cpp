@@ -6,6 +6,16 @@
 
 namespace pkm::cli {
 
+std::string unansweredServers(const dds::Participant& participant) {
+  std::string out;
+  for (const auto& s : participant.unansweredDiscoveryServers()) {
+    out += "; no answer from discovery " + s +
+           " (is `fastdds discovery` running there, and the "
+           "address reachable?)";
+  }
+  return out;
+}
+
 const std::vector<std::string>& stackServices() {
   static const std::vector<std::string> s = {"gateway", "estimator", "controller", "supervisor"};
   return s;

@@ -21,6 +21,10 @@
 
 namespace pkm::cli {
 
+/// "; no answer from discovery server 0 at IP:PORT (...)" for every Discovery Server of the
+/// participant that has not answered, to append to a "stack not up" message; "" otherwise.
+std::string unansweredServers(const dds::Participant& participant);
+
 /// The four services of the stack, as `pkm launch` names them.
 const std::vector<std::string>& stackServices();
 

@@ -1,10 +1,18 @@
 #include "pkm/dds/participant.hpp"
 
+#include <arpa/inet.h>
+
 #include <cstdlib>
 #include <filesystem>
+#include <mutex>
+#include <set>
+#include <sstream>
 
+#include <fastdds/rtps/attributes/ServerAttributes.h>
+#include <fastrtps/utils/IPLocator.h>
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/dds/domain/DomainParticipantListener.hpp>
 #include <fastdds/dds/publisher/Publisher.hpp>
 #include <fastdds/dds/publisher/qos/DataWriterQos.hpp>
 #include <fastdds/dds/subscriber/Subscriber.hpp>
@@ -18,6 +26,7 @@ namespace pkm::dds {
 
 using namespace eprosima::fastdds::dds;
 using eprosima::fastrtps::types::ReturnCode_t;
+namespace rtps = eprosima::fastrtps::rtps;
 
 std::string defaultProfilesFile() {
   if (const char* env = std::getenv("PKM_DDS_PROFILES"); env != nullptr && *env != '\0') {
@@ -33,7 +42,116 @@ std::string defaultParticipantProfile() {
   return "pkm_participant";
 }
 
+std::vector<DiscoveryServerAddress> parseDiscoveryServers(const std::string& text,
+                                                          const std::string& what) {
+  auto fail = [&](const std::string& why) -> DdsError {
+    return DdsError(what + ": '" + text + "' is not a discovery server list IP:PORT[;IP:PORT] (" +
+                    why + ")");
+  };
+  std::vector<DiscoveryServerAddress> out;
+  std::size_t begin = 0;
+  int id = 0;
+  while (true) {
+    const std::size_t end = text.find(';', begin);
+    const std::string entry = text.substr(begin, end == std::string::npos ? end : end - begin);
+    if (!entry.empty()) {
+      DiscoveryServerAddress a;
+      a.id = id;
+      const std::size_t colon = entry.find(':');
+      a.ip = entry.substr(0, colon);
+      in_addr addr{};
+      if (inet_pton(AF_INET, a.ip.c_str(), &addr) != 1) {
+        throw fail("'" + a.ip + "' is not an IPv4 address");
+      }
+      if (colon != std::string::npos) {
+        const std::string port = entry.substr(colon + 1);
+        char* stop = nullptr;
+        const long p = std::strtol(port.c_str(), &stop, 10);
+        if (port.empty() || *stop != '\0' || p < 1 || p > 65535) {
+          throw fail("'" + port + "' is not a UDP port 1..65535");
+        }
+        a.port = static_cast<int>(p);
+      }
+      out.push_back(a);
+    }
+    if (end == std::string::npos) break;
+    begin = end + 1;
+    if (++id > 255) throw fail("more than 256 positions");
+  }
+  if (out.empty()) throw fail("no address");
+  return out;
+}
+
+std::string defaultDiscoveryServers(std::string* source) {
+  for (const char* name : {"PKM_DISCOVERY_SERVER", "ROS_DISCOVERY_SERVER"}) {
+    if (const char* env = std::getenv(name); env != nullptr && *env != '\0') {
+      if (source != nullptr) *source = name;
+      return env;
+    }
+  }
+  if (source != nullptr) source->clear();
+  return "";
+}
+
+// Records which participants (by GUID prefix) discovery has announced, to tell which
+// Discovery Servers have answered. Discovery callbacks are not subject to the status mask.
+struct Participant::DiscoveryWatch : public DomainParticipantListener {
+  void on_participant_discovery(DomainParticipant*,
+                                rtps::ParticipantDiscoveryInfo&& info) override {
+    std::ostringstream prefix;
+    prefix << info.info.m_guid.guidPrefix;
+    std::lock_guard lock(mutex);
+    if (info.status == rtps::ParticipantDiscoveryInfo::DISCOVERED_PARTICIPANT ||
+        info.status == rtps::ParticipantDiscoveryInfo::CHANGED_QOS_PARTICIPANT) {
+      present.insert(prefix.str());
+    } else {
+      present.erase(prefix.str());
+    }
+  }
+  mutable std::mutex mutex;
+  std::set<std::string> present;
+};
+
+DiscoveryServerSetup applyDiscoveryServers(DomainParticipantQos& qos,
+                                           const ParticipantOptions& options) {
+  // The option, else $PKM_DISCOVERY_SERVER, else $ROS_DISCOVERY_SERVER. A participant that is
+  // not SIMPLE is left alone by Fast DDS's own ROS_DISCOVERY_SERVER handling (which would
+  // make every participant a plain CLIENT, blind to the endpoints a monitor needs).
+  DiscoveryServerSetup setup;
+  std::string source = "--discovery-server";
+  std::string text = options.discovery_servers;
+  if (text.empty()) text = defaultDiscoveryServers(&source);
+  if (text.empty()) return setup;
+  const std::vector<DiscoveryServerAddress> servers = parseDiscoveryServers(text, source);
+  auto& config = qos.wire_protocol().builtin.discovery_config;
+  config.discoveryProtocol = options.discovery_role == DiscoveryRole::kSuperClient
+                                 ? rtps::DiscoveryProtocol_t::SUPER_CLIENT
+                                 : rtps::DiscoveryProtocol_t::CLIENT;
+  config.m_DiscoveryServers.clear();
+  for (const DiscoveryServerAddress& a : servers) {
+    // Server id i: the GUID prefix `fastdds discovery -i i` gives its server; UDPv4 unicast.
+    rtps::RemoteServerAttributes server;
+    if (!rtps::get_server_client_default_guidPrefix(a.id, server.guidPrefix)) {
+      throw DdsError(source + ": no Discovery Server GUID prefix for server id " +
+                     std::to_string(a.id));
+    }
+    rtps::Locator_t locator;
+    locator.kind = LOCATOR_KIND_UDPv4;
+    rtps::IPLocator::setIPv4(locator, a.ip);
+    locator.port = static_cast<std::uint32_t>(a.port);
+    server.metatrafficUnicastLocatorList.push_back(locator);
+    config.m_DiscoveryServers.push_back(server);
+    std::ostringstream prefix;
+    prefix << server.guidPrefix;
+    setup.prefixes.push_back(prefix.str());
+    setup.descriptions.push_back("server " + std::to_string(a.id) + " at " + a.ip + ":" +
+                                 std::to_string(a.port));
+  }
+  return setup;
+}
+
 namespace {
+
 int domainFrom(int requested) {
   if (requested >= 0) return requested;
   if (const char* env = std::getenv("PKM_DDS_DOMAIN"); env != nullptr && *env != '\0') {
@@ -67,8 +185,11 @@ Participant::Participant(const ParticipantOptions& options)
     throw DdsError(profiles_file_ + ": no participant profile '" + profile + "'");
   }
   if (!options.name.empty()) qos.name(options.name);
+  servers_ = applyDiscoveryServers(qos, options);
   registerTypes();  // before discovery threads exist (see topics.cpp)
-  participant_ = factory->create_participant(static_cast<DomainId_t>(domain_), qos);
+  watch_ = std::make_unique<DiscoveryWatch>();
+  participant_ = factory->create_participant(static_cast<DomainId_t>(domain_), qos, watch_.get(),
+                                             StatusMask::none());
   if (participant_ == nullptr) throw DdsError("cannot create the DDS participant");
   publisher_ = participant_->create_publisher(PUBLISHER_QOS_DEFAULT);
   subscriber_ = participant_->create_subscriber(SUBSCRIBER_QOS_DEFAULT);
@@ -82,6 +203,15 @@ Participant::~Participant() {
     participant_->delete_contained_entities();
     DomainParticipantFactory::get_instance()->delete_participant(participant_);
   }
+}
+
+std::vector<std::string> Participant::unansweredDiscoveryServers() const {
+  std::vector<std::string> out;
+  std::lock_guard lock(watch_->mutex);
+  for (std::size_t i = 0; i < servers_.prefixes.size(); ++i) {
+    if (!watch_->present.contains(servers_.prefixes[i])) out.push_back(servers_.descriptions[i]);
+  }
+  return out;
 }
 
 Topic* Participant::topic(const std::string& name, const TypeSupport& type) {

@@ -6,9 +6,11 @@
 #include <memory>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 namespace eprosima::fastdds::dds {
 class DomainParticipant;
+class DomainParticipantQos;
 class Publisher;
 class Subscriber;
 class Topic;
@@ -23,6 +25,30 @@ class DdsError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+/// How a participant takes part in Discovery Server discovery (when a server list is in force).
+enum class DiscoveryRole {
+  kClient,       ///< services: learn only the endpoints that match their own
+  kSuperClient,  ///< monitoring tools (the CLI, pkm launch's observer): learn every endpoint
+};
+
+/// One entry of a Discovery Server list: server id `id` (its position in the list) at ip:port.
+struct DiscoveryServerAddress {
+  int id = 0;
+  std::string ip;  ///< IPv4 literal
+  int port = 11811;
+};
+
+/// Parses "IP[:PORT][;IP[:PORT]...]" (the format of Fast DDS's ROS_DISCOVERY_SERVER: server id
+/// = position, an empty position skips an id, the port defaults to 11811). `what` names the
+/// option or variable in the error. Throws DdsError with one line on a malformed list.
+std::vector<DiscoveryServerAddress> parseDiscoveryServers(const std::string& text,
+                                                          const std::string& what);
+
+/// The Discovery Server list in force when ParticipantOptions::discovery_servers is empty:
+/// $PKM_DISCOVERY_SERVER, else $ROS_DISCOVERY_SERVER, else "" (the profile's own discovery).
+/// *source receives the variable's name (or "").
+std::string defaultDiscoveryServers(std::string* source = nullptr);
+
 struct ParticipantOptions {
   std::string profiles_file;  ///< Fast DDS XML profiles
   /// The participant profile (transports, discovery) in the profiles file. Empty:
@@ -30,7 +56,23 @@ struct ParticipantOptions {
   std::string participant_profile;
   int domain = -1;   ///< -1: $PKM_DDS_DOMAIN, else 0
   std::string name;  ///< participant name (shown by tools)
+  /// Discovery Server list "IP:PORT[;IP:PORT]" (parseDiscoveryServers). Empty:
+  /// defaultDiscoveryServers(); none at all: the profile's discovery (multicast by default).
+  /// With a list the participant is a Discovery Server CLIENT / SUPER_CLIENT of every server
+  /// in it (GUID prefix of server id i as `fastdds discovery -i i` makes it).
+  std::string discovery_servers;
+  DiscoveryRole discovery_role = DiscoveryRole::kClient;
 };
+
+/// Applies the Discovery Server list of `options` (or the default one) to qos: for code that
+/// creates a raw Fast DDS participant. Returns the servers' descriptions and GUID prefixes
+/// (empty without a list). Throws DdsError on a malformed list.
+struct DiscoveryServerSetup {
+  std::vector<std::string> descriptions;  ///< "server 0 at 169.254.1.2:11811"
+  std::vector<std::string> prefixes;      ///< their GUID prefixes, as Fast DDS prints them
+};
+DiscoveryServerSetup applyDiscoveryServers(eprosima::fastdds::dds::DomainParticipantQos& qos,
+                                           const ParticipantOptions& options);
 
 /// The default profiles file: $PKM_DDS_PROFILES, else deploy/dds/pkm-profiles.xml of the
 /// source tree this binary was built from.
@@ -51,6 +93,11 @@ class Participant {
   eprosima::fastdds::dds::Subscriber* subscriber() const { return subscriber_; }
   const std::string& profilesFile() const { return profiles_file_; }
   int domain() const { return domain_; }
+  /// The Discovery Servers in force, e.g. "server 0 at 169.254.1.2:11811"; empty without.
+  const std::vector<std::string>& discoveryServers() const { return servers_.descriptions; }
+  /// The Discovery Servers from which no announcement has arrived yet (or whose lease
+  /// lapsed), described as discoveryServers() does.
+  std::vector<std::string> unansweredDiscoveryServers() const;
 
   /// The topic of that name, created (and its type registered) on first use.
   eprosima::fastdds::dds::Topic* topic(const std::string& name,
@@ -61,8 +108,11 @@ class Participant {
   void requireReaderProfile(const std::string& profile) const;
 
  private:
+  struct DiscoveryWatch;
   std::string profiles_file_;
   int domain_ = 0;
+  DiscoveryServerSetup servers_;
+  std::unique_ptr<DiscoveryWatch> watch_;  ///< outlives participant_ (declared before it)
   eprosima::fastdds::dds::DomainParticipant* participant_ = nullptr;
   eprosima::fastdds::dds::Publisher* publisher_ = nullptr;
   eprosima::fastdds::dds::Subscriber* subscriber_ = nullptr;
