@@ -182,6 +182,7 @@ struct SimGatewayNode::Impl {
       }
       latency.received(cmd.stamp().cycle(), monotonicNs());
       commanded = true;
+      last_accept_cycle = cycle;
       last_command_cycle = cmd.stamp().cycle();
       if (cmd.stamp().cycle() == cycle) command_seen_for_cycle = true;
       fresh = true;
@@ -241,7 +242,13 @@ struct SimGatewayNode::Impl {
       status_due = true;
       if (tripped && gate.enabled()) {
         reason = "watchdog: no valid command, zero torque";
-        log.push(Level::kWarn, reason, cycle);
+        // The gateway's own count: cycles since it last accepted a command (the zero torque
+        // latched now applies from the next cycle on).
+        log.push(Level::kWarn,
+                 "watchdog: zero torque from the next cycle (cycles since the last valid "
+                 "command, since its cycle)",
+                 cycle, static_cast<double>(cycle - last_accept_cycle),
+                 static_cast<double>(cycle - last_command_cycle));
       }
       last_tripped = tripped;
     }
@@ -292,6 +299,7 @@ struct SimGatewayNode::Impl {
   bool plant_fault = false, status_due = true;
   bool last_tripped = true, command_seen_for_cycle = false;
   std::uint64_t last_command_cycle = 0;  ///< of the newest accepted command
+  std::uint64_t last_accept_cycle = 0;   ///< the gateway's cycle when it accepted one
   bool commanded = false;                ///< a valid command has been accepted
   const char* reason = "disabled";
   std::uint64_t late_cycles = 0, cycle = 0;
