@@ -11,6 +11,7 @@ packages=(
   libcairo2-dev
   libfastrtps-dev libfastcdr-dev fastddsgen fastdds-tools
   docker-compose can-utils iproute2
+  iptables   # the multi-host tests' network faults (tests/multihost)
 )
 
 if [ "$(id -u)" -ne 0 ]; then

@@ -8,6 +8,7 @@
 #include <chrono>
 #include <cstdlib>
 #include <fstream>
+#include <thread>
 
 #include "pkm/dds/endpoint.hpp"
 #include "pkm/dds/participant.hpp"
@@ -214,6 +215,71 @@ TEST(DdsLayer, MissingParticipantProfileIsAClearError) {
   } catch (const DdsError& e) {
     EXPECT_NE(std::string(e.what()).find("no participant profile 'nope'"), std::string::npos);
   }
+}
+
+// The Discovery Server list: Fast DDS's ROS_DISCOVERY_SERVER format (id = position).
+TEST(DiscoveryServers, ParsesIdsPortsAndEmptyPositions) {
+  auto l = parseDiscoveryServers("169.254.1.2:11811", "x");
+  ASSERT_EQ(l.size(), 1u);
+  EXPECT_EQ(l[0].id, 0);
+  EXPECT_EQ(l[0].ip, "169.254.1.2");
+  EXPECT_EQ(l[0].port, 11811);
+  l = parseDiscoveryServers(";127.0.0.1:7400;169.254.0.9", "x");
+  ASSERT_EQ(l.size(), 2u);
+  EXPECT_EQ(l[0].id, 1);
+  EXPECT_EQ(l[0].port, 7400);
+  EXPECT_EQ(l[1].id, 2);
+  EXPECT_EQ(l[1].ip, "169.254.0.9");
+  EXPECT_EQ(l[1].port, 11811);  // the default port
+}
+
+TEST(DiscoveryServers, AMalformedListNamesTheOptionAndTheReason) {
+  auto error = [](const std::string& text) -> std::string {
+    try {
+      parseDiscoveryServers(text, "--discovery-server");
+    } catch (const DdsError& e) {
+      return e.what();
+    }
+    return "";
+  };
+  for (const char* bad : {"", ";", "host.example:11811", "1.2.3:11811", "1.2.3.4:0",
+                          "1.2.3.4:65536", "1.2.3.4:", "1.2.3.4:80x", "1.2.3.4:11811;x"}) {
+    const std::string e = error(bad);
+    EXPECT_NE(e.find("--discovery-server"), std::string::npos) << bad;
+    EXPECT_NE(e.find("is not a discovery server list"), std::string::npos) << bad;
+    EXPECT_EQ(e.find('\n'), std::string::npos) << bad;
+  }
+  EXPECT_NE(error("1.2.3.4:99999").find("'99999' is not a UDP port"), std::string::npos);
+}
+
+// No server answers on this loopback port: the participant is created (no hang), and says
+// which server has not answered. The variable is the default, the option wins over it.
+TEST(DiscoveryServers, AnUnreachableServerIsReportedNotWaitedFor) {
+  setenv("PKM_DISCOVERY_SERVER", "127.0.0.1:9", 1);
+  ParticipantOptions o = options();
+  {
+    Participant p(o);
+    ASSERT_EQ(p.discoveryServers().size(), 1u);
+    EXPECT_EQ(p.discoveryServers()[0], "server 0 at 127.0.0.1:9");
+    std::this_thread::sleep_for(200ms);  // not a synchronisation: nobody will answer
+    ASSERT_EQ(p.unansweredDiscoveryServers().size(), 1u);
+  }
+  o.discovery_servers = ";127.0.0.1:11";
+  o.discovery_role = DiscoveryRole::kSuperClient;
+  {
+    Participant p(o);
+    ASSERT_EQ(p.discoveryServers().size(), 1u);
+    EXPECT_EQ(p.discoveryServers()[0], "server 1 at 127.0.0.1:11");
+  }
+  setenv("PKM_DISCOVERY_SERVER", "nonsense", 1);
+  try {
+    Participant p(options());
+    FAIL();
+  } catch (const DdsError& e) {
+    EXPECT_NE(std::string(e.what()).find("PKM_DISCOVERY_SERVER"), std::string::npos);
+  }
+  unsetenv("PKM_DISCOVERY_SERVER");
+  EXPECT_TRUE(Participant(options()).discoveryServers().empty());
 }
 
 }  // namespace

@@ -75,6 +75,21 @@ TEST(ServiceArgs, RejectsBadValuesWithTheOptionName) {
   EXPECT_NE(parseError({"--config", "x", "--bogus"}).find("--bogus"), std::string::npos);
 }
 
+TEST(ServiceArgs, DiscoveryServerGoesToTheParticipantAsAClient) {
+  const ServiceArgs a = parse({"--config", "x", "--discovery-server",
+                               "169.254.1.2:11811;"
+                               "169.254.1.3:11812"});
+  EXPECT_EQ(a.discovery_servers, "169.254.1.2:11811;169.254.1.3:11812");
+  const dds::ParticipantOptions o = participantOptions(a, "node");
+  EXPECT_EQ(o.discovery_servers, a.discovery_servers);
+  EXPECT_EQ(o.discovery_role, dds::DiscoveryRole::kClient);
+  EXPECT_TRUE(parse({"--config", "x"}).discovery_servers.empty());  // the DDS layer's default
+  const std::string e = parseError({"--config", "x", "--discovery-server", "1.2.3.4:x"});
+  EXPECT_NE(e.find("--discovery-server"), std::string::npos) << e;
+  EXPECT_NE(parseError({"--config", "x", "--discovery-server"}).find("needs a value"),
+            std::string::npos);
+}
+
 TEST(Realtime, PriorityZeroChangesNothing) {
   const int before = sched_getscheduler(0);
   const RealtimeResult r = applyRealtime(0);
