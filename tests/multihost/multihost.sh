@@ -46,6 +46,10 @@ cleanup() {
     sleep 0.1
   done
   for p in "${pids[@]}"; do kill -KILL "$p" 2>/dev/null; done
+  # The services of a launcher killed here would outlive it: kill them by the pids it logged.
+  for p in $(sed -nE 's/^\[launch\] [a-z]+ \(pid ([0-9]+)\).*/\1/p' "$work"/*.log 2>/dev/null); do
+    kill -KILL "$p" 2>/dev/null
+  done
   [ -n "$server_pgid" ] && kill -KILL -- "-$server_pgid" 2>/dev/null
   for n in "${ns[@]}" "$ns_br"; do ip netns del "$n" 2>/dev/null; done
   rm -rf "$work"
