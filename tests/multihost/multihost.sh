@@ -108,8 +108,9 @@ start_host() {
   local h=$1 services=$2
   shift 2
   : >"$work/$h.log"
-  on "$h" "$@" "$pkm" launch sim --services "$services" --domain "$domain" --ready-timeout 60 \
-    "${ds_args[@]}" >>"$work/$h.log" 2>&1 &
+  # ip netns exec execs the command: $! is the launcher itself (SIGINT goes to it).
+  ip netns exec "${ns[$h]}" "$@" "$pkm" launch sim --services "$services" --domain "$domain" \
+    --ready-timeout 60 "${ds_args[@]}" >>"$work/$h.log" 2>&1 &
   local p=$!
   pids+=("$p")
   eval "pid_$h=$p"
@@ -204,7 +205,8 @@ check_tracking() {  # NAME RMS_MM
 }
 
 start_server() {  # ID PORT: fastdds discovery on the control host (SIGINT stops it)
-  on ctl setsid fastdds discovery -i "$1" -l "${ip[ctl]}" -p "$2" >>"$work/server.log" 2>&1 &
+  ip netns exec "${ns[ctl]}" setsid fastdds discovery -i "$1" -l "${ip[ctl]}" -p "$2" \
+    >>"$work/server.log" 2>&1 &
   server_pgid=$!
 }
 stop_server() {  # SIGNAL: Fast DDS 2.9's server ignores SIGTERM; SIGINT stops it
