@@ -11,6 +11,9 @@
 // rig's configuration, `--rt-priority`; the ping-pong then runs at the same priority).
 // Usage: bench_stack [--seconds S] [--pings N] [--rt-priority P] [--only loop|lockstep]
 //                    [--dds-participant PROFILE]   (every part; $PKM_DDS_PARTICIPANT too)
+//                    [--discovery-server IP:PORT[;IP:PORT]]   (every participant of every
+//                    part discovers through that running `fastdds discovery`;
+//                    $PKM_DISCOVERY_SERVER too)
 
 #include <sched.h>
 #include <sys/wait.h>
@@ -272,6 +275,7 @@ int main(int argc, char** argv) {
   int rt = 80;
   std::string only;  // "loop" or "lockstep": one part only
   std::string profile;
+  std::string servers;
   for (int i = 1; i < argc; ++i) {
     const std::string arg = argv[i];
     if (arg == "--help" || arg == "-h") {
@@ -282,7 +286,8 @@ int main(int argc, char** argv) {
   for (int i = 1; i < argc; ++i) {
     const std::string arg = argv[i];
     const bool known = arg == "--seconds" || arg == "--pings" || arg == "--rt-priority" ||
-                       arg == "--only" || arg == "--dds-participant";
+                       arg == "--only" || arg == "--dds-participant" ||
+                       arg == "--discovery-server";
     if (!known) return usageError("unknown option '" + arg + "'");
     if (i + 1 >= argc) return usageError("option " + arg + " needs a value");
     const std::string v = argv[++i];
@@ -303,6 +308,8 @@ int main(int argc, char** argv) {
       if (v != "loop" && v != "lockstep")
         return usageError("--only: '" + v + "' is not loop or lockstep");
       only = v;
+    } else if (arg == "--discovery-server") {
+      servers = v;
     } else {
       profile = v;
     }
@@ -312,6 +319,14 @@ int main(int argc, char** argv) {
   // The harness and every service it starts take the participant profile from the environment.
   if (!profile.empty()) setenv("PKM_DDS_PARTICIPANT", profile.c_str(), 1);
   std::printf("participant profile: %s\n", dds::defaultParticipantProfile().c_str());
+  if (!servers.empty()) {
+    dds::parseDiscoveryServers(servers, "--discovery-server");  // throws: one line, exit 1
+    setenv("PKM_DISCOVERY_SERVER", servers.c_str(), 1);
+  }
+  std::string source;
+  const std::string in_force = dds::defaultDiscoveryServers(&source);
+  std::printf("discovery: %s\n",
+              in_force.empty() ? "multicast (the profile's)" : (source + "=" + in_force).c_str());
 
   for (const int prio : {0, rt}) {
     if (only == "lockstep") break;

@@ -14,6 +14,7 @@ add_subdirectory(stack_cli)
 add_subdirectory(stack)
 add_subdirectory(interop)
 add_subdirectory(guest)
+add_subdirectory(multihost)
 
 # The main job's build target (deploy/scripts/run-main.sh): pkm and the services, no test or
 # benchmark (read from ninja's own graph).

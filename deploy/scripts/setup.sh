@@ -35,6 +35,7 @@ packages=(
   cyclonedds-dev cyclonedds-tools
   # the CAN tests' QEMU guest (tests/guest/run-in-guest.sh): Debian's kernel, not booted here
   qemu-system-x86 linux-image-amd64 busybox-static cpio kmod xz-utils
+  iptables                  # the multi-host tests' network faults (tests/multihost)
 )
 
 case "${1:-}" in

@@ -18,6 +18,9 @@ struct ServiceArgs {
   std::string dds_profiles;     ///< --dds-profiles FILE (empty: the default)
   std::string dds_participant;  ///< --dds-participant PROFILE (empty: the default)
   int domain = -1;              ///< --domain N (-1: $PKM_DDS_DOMAIN, else 0)
+  /// --discovery-server IP:PORT[;IP:PORT] (empty: $PKM_DISCOVERY_SERVER, else
+  /// $ROS_DISCOVERY_SERVER, else multicast discovery)
+  std::string discovery_servers;
   bool lockstep = false;        ///< --lockstep
   bool dds_statistics = false;  ///< --dds-statistics (also $PKM_DDS_STATISTICS=1)
   long long cycles = 0;         ///< --cycles N (sim gateway; 0: until signalled)
