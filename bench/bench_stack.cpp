@@ -246,7 +246,7 @@ double runLockstep(double seconds, int rt_priority) {
 
 constexpr const char* kUsage =
     "usage: bench_stack [--seconds S] [--pings N] [--rt-priority P] [--only loop|lockstep]\n"
-    "                   [--dds-participant PROFILE]\n"
+    "                   [--dds-participant PROFILE] [--discovery-server IP:PORT[;IP:PORT]]\n"
     "Whole-stack benchmarks (starts the real service processes; about three minutes with the\n"
     "defaults): raw Fast DDS ping-pong, the stack's loop latency at 1 kHz in real-time mode,\n"
     "the machine's wake-up lateness, each with normal scheduling and with SCHED_FIFO; then\n"
@@ -257,6 +257,8 @@ constexpr const char* kUsage =
     "  --only loop|lockstep   one part only\n"
     "  --dds-participant P    participant profile for every part (default\n"
     "                         $PKM_DDS_PARTICIPANT)\n"
+    "  --discovery-server L   IP:PORT[;IP:PORT]: every part discovers through that running\n"
+    "                         Fast DDS Discovery Server (default $PKM_DISCOVERY_SERVER)\n"
     "  -h, --help             this help\n";
 
 // A usage error: one line on stderr, exit code 2.

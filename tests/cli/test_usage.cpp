@@ -133,7 +133,7 @@ TEST(Usage, BenchStackPrintsUsageWithoutRunning) {
     EXPECT_EQ(r.exit_code, 0) << flag << "\n" << r.out << r.err;
     EXPECT_TRUE(startsWith(r.out, "usage: bench_stack ")) << r.out;
     // Nothing ran: not even the first line of the benchmark.
-    EXPECT_EQ(r.out.find("participant profile"), std::string::npos) << r.out;
+    EXPECT_EQ(r.out.find("participant profile: "), std::string::npos) << r.out;
     EXPECT_EQ(r.err, "");
   }
   const std::string see = " (see bench_stack --help)";
