@@ -282,7 +282,8 @@ case_ds_none() {
   grep -q "no answer from discovery server 0 at ${ip[ctl]}:11811" "$work/none.out" ||
     fail "ds-none: the message does not name the unreachable server"
   [ $took -le 15 ] || fail "ds-none: took $took s for a 5 s timeout"
-  # A malformed address: one line, usage error (2) on the command line, exit 1 for a service.
+  # A malformed address: one line; a usage error (2) on any command line, exit 1 for a
+  # service that reads it from the environment.
   op_ds=()
   op status --wait-ready --discovery-server "${ip[ctl]}:99999" >"$work/bad.out" 2>&1
   rc=$?
@@ -295,8 +296,14 @@ case_ds_none() {
   on op timeout 10 "$build/services/estimator/pkm-estimator" --config /dev/null \
     --discovery-server "1.2.3.4:x" >"$work/bad.out" 2>&1
   rc=$?
-  [ $rc -eq 1 ] && [ "$(wc -l <"$work/bad.out")" -eq 1 ] && grep -q -- "--discovery-server" "$work/bad.out" ||
+  [ $rc -eq 2 ] && [ "$(wc -l <"$work/bad.out")" -eq 1 ] && grep -q -- "--discovery-server" "$work/bad.out" ||
     fail "ds-none: bad --discovery-server for a service: exit $rc: $(cat "$work/bad.out")"
+  # The same list from the environment is a start-up error of the service: exit 1, one line.
+  PKM_DISCOVERY_SERVER="1.2.3.4:x" on op timeout 10 "$build/services/estimator/pkm-estimator" \
+    --config "$(cd "$(dirname "$0")/../.." && pwd)/deploy/config/hkust-rig.yaml" --domain "$domain" >"$work/bad.out" 2>&1
+  rc=$?
+  [ $rc -eq 1 ] && [ "$(wc -l <"$work/bad.out")" -eq 1 ] && grep -q "PKM_DISCOVERY_SERVER" "$work/bad.out" ||
+    fail "ds-none: bad PKM_DISCOVERY_SERVER for a service: exit $rc: $(cat "$work/bad.out")"
   stop_host rig
   stop_host ctl
 }
