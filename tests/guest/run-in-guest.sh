@@ -54,7 +54,10 @@ skip() {
 qemu=$(command -v qemu-system-x86_64 || true)
 [ -n "$qemu" ] || skip "no qemu-system-x86_64 (Debian package qemu-system-x86)"
 busybox=/bin/busybox
-[ -x "$busybox" ] && "$busybox" --list 2>/dev/null | grep -qx insmod ||
+# (The list is read whole first: grep -q closing the pipe early would fail the pipeline under
+# pipefail with SIGPIPE, and the guest would be skipped at random.)
+applets=$([ -x "$busybox" ] && "$busybox" --list 2>/dev/null || true)
+grep -qx insmod <<<"$applets" ||
   skip "no static busybox at $busybox (Debian package busybox-static)"
 command -v cpio >/dev/null || skip "no cpio (Debian package cpio)"
 command -v modprobe >/dev/null || skip "no modprobe (Debian package kmod)"
