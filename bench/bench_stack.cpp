@@ -288,8 +288,7 @@ int main(int argc, char** argv) {
   for (int i = 1; i < argc; ++i) {
     const std::string arg = argv[i];
     const bool known = arg == "--seconds" || arg == "--pings" || arg == "--rt-priority" ||
-                       arg == "--only" || arg == "--dds-participant" ||
-                       arg == "--discovery-server";
+                       arg == "--only" || arg == "--dds-participant" || arg == "--discovery-server";
     if (!known) return usageError("unknown option '" + arg + "'");
     if (i + 1 >= argc) return usageError("option " + arg + " needs a value");
     const std::string v = argv[++i];

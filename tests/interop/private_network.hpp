@@ -9,9 +9,12 @@
 #include <sched.h>
 
 #include <cerrno>
+#include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <string>
+
+#include <gtest/gtest.h>
 
 namespace pkm::test {
 
@@ -28,6 +31,20 @@ inline std::string enterPrivateNetwork() {
       "ip link set pkm0 multicast on up && ip route add 224.0.0.0/4 dev pkm0";
   if (std::system(setup) != 0) return std::string("network namespace setup failed: ") + setup;
   return {};
+}
+
+/// The main of a test binary whose tests run in a private network: InitGoogleTest, then
+/// enterPrivateNetwork (not for listing the tests: gtest_discover_tests at build time needs no
+/// network), then RUN_ALL_TESTS; exit 1 with the reason if the network cannot be set up.
+inline int runAllTestsInPrivateNetwork(int argc, char** argv) {
+  ::testing::InitGoogleTest(&argc, argv);
+  const std::string network =
+      ::testing::GTEST_FLAG(list_tests) ? std::string() : enterPrivateNetwork();
+  if (!network.empty()) {
+    std::fprintf(stderr, "%s\n", network.c_str());
+    return 1;
+  }
+  return RUN_ALL_TESTS();
 }
 
 }  // namespace pkm::test

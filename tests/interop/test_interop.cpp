@@ -189,13 +189,5 @@ TEST(Interop, FastDdsToolWithoutPkmTypesDiscoversTheStack) {
 }  // namespace pkm::test
 
 int main(int argc, char** argv) {
-  ::testing::InitGoogleTest(&argc, argv);
-  // Listing the tests (gtest_discover_tests at build time) needs no network.
-  const std::string network =
-      ::testing::GTEST_FLAG(list_tests) ? std::string() : pkm::test::enterPrivateNetwork();
-  if (!network.empty()) {
-    std::fprintf(stderr, "%s\n", network.c_str());
-    return 1;
-  }
-  return RUN_ALL_TESTS();
+  return pkm::test::runAllTestsInPrivateNetwork(argc, argv);
 }

@@ -390,9 +390,10 @@ TEST(StackCliTrajectory, RejectionExitsOneWithTheSupervisorsReason) {
 
 TEST(StackCliTrajectory, WaitWithoutAControllerSendsNothingAndSaysSo) {
   FakeStackThread fake;  // a supervisor that accepts, no controller
-  const auto r = pkm("circle --center 0.3,0 --radius 0.05 --frequency 1 --duration 1 --wait "
-                     "--timeout 1" +
-                     dom());
+  const auto r =
+      pkm("circle --center 0.3,0 --radius 0.05 --frequency 1 --duration 1 --wait "
+          "--timeout 1" +
+          dom());
   expectCleanError(r, 1, "no controller on DDS domain");
   EXPECT_NE(r.err.find("pkm/controller_status"), std::string::npos) << r.err;
   EXPECT_TRUE(fake.supervisor().trajectories().empty()) << "--wait sends only to a controller";
