@@ -20,7 +20,7 @@ install(PROGRAMS scripts/pkm-discovery-server scripts/pkm-demo-circle
 # /etc/pkm: the QoS profiles and both mechanism configs under their own names; config.yaml (the
 # rig's config, what the units pass as --config: a copy of hkust-rig-can.yaml) and pkm.env (the
 # units' environment) are the site's files, so install-units.cmake never overwrites them.
-install(FILES dds/pkm-profiles.xml config/hkust-rig.yaml config/hkust-rig-can.yaml
+install(FILES dds/pkm-profiles.xml dds/pkm-discovery-server.xml config/hkust-rig.yaml config/hkust-rig-can.yaml
         DESTINATION ${PKM_INSTALL_CONFDIR})
 # systemd-sysusers creates the units' `pkm` user from this (the install does not run it).
 install(FILES systemd/pkm.sysusers DESTINATION lib/sysusers.d

@@ -59,6 +59,7 @@ x-pkm-service: &pkm-service
     PKM_DEMO_DURATION:
   volumes:
     - ./dds/pkm-profiles.xml:/etc/pkm/pkm-profiles.xml:ro
+    - ./dds/pkm-discovery-server.xml:/etc/pkm/pkm-discovery-server.xml:ro
     - "${PKM_CONFIG_DIR:-./config}:/etc/pkm/config:ro"
   cap_add: [SYS_NICE, IPC_LOCK]
 

@@ -119,10 +119,26 @@ OperatorResult Commander::operate(msg::OperatorAction action, int joint) {
     op_writer_.emplace(participant_, dds::kOperatorCommandTopic, "operator_command_writer");
   }
   const bool needs_gateway = !gatewayReflects(action, msg::DriveStatus{});
-  if (needs_gateway && !status_reader_) {
+  if (!status_reader_) {
     status_reader_.emplace(participant_, dds::kDriveStatusTopic, "drive_status_reader");
   }
   waitForSupervisor(*op_writer_, dds::kOperatorCommandTopic);
+  // A gateway on the domain (its drive_status writer matched) reads operator_command too. A
+  // command written before its reader matched ours never reaches it, and the supervisor's
+  // confirmation alone does not show that: seen across hosts, a `pkm reset` from a command
+  // line started after the link came back reset the supervisor and not the gateway's latch.
+  {
+    const auto until = Clock::now() + timeout_;
+    const int readers = 1 + (status_reader_->status().matched.load() > 0 ? 1 : 0);
+    while (op_writer_->status().matched.load() < readers) {
+      if (Clock::now() >= until || (stop_ != nullptr && stop_->load())) {
+        throw std::runtime_error(std::string("the gateway is there but its reader of ") +
+                                 dds::kOperatorCommandTopic + " did not match within " +
+                                 seconds(timeout_));
+      }
+      pollState(std::min(until, Clock::now() + 20ms));
+    }
+  }
   msg::OperatorCommand cmd;
   cmd.sequence_number(wallClockNs());
   cmd.action(action);
@@ -149,6 +165,16 @@ OperatorResult Commander::operate(msg::OperatorAction action, int joint) {
     const bool gateway_ok =
         !needs_gateway || (last_status_ && gatewayReflects(action, *last_status_));
     if (supervisor_ok && gateway_ok) {
+      // Every matched reader (the gateway's too) has the command before this process exits
+      // and takes its writer with it.
+      const auto left = std::max<Clock::duration>(until - Clock::now(), 500ms);
+      if (!op_writer_->waitForAcknowledgments(
+              std::chrono::duration_cast<std::chrono::milliseconds>(left))) {
+        throw std::runtime_error(std::string("the supervisor confirmed ") +
+                                 operatorActionName(action) + " but not every reader of " +
+                                 dds::kOperatorCommandTopic + " acknowledged it within " +
+                                 seconds(timeout_));
+      }
       r.state = *last_state_;
       return r;
     }

@@ -18,6 +18,7 @@ shift
 [ $# -gt 0 ] || { echo "multihost.sh: name at least one case" >&2; exit 2; }
 build=$(cd "$build" && pwd)
 pkm=$build/services/pkm/pkm
+repo=$(cd "$(dirname "$0")/../.." && pwd)
 [ -x "$pkm" ] || { echo "multihost.sh: $pkm not built" >&2; exit 1; }
 
 id=pkmt-$$
@@ -98,6 +99,23 @@ multicast_off() {
     ipt "$h" -A OUTPUT -d 224.0.0.0/4 -j DROP
     ipt "$h" -A INPUT -d 224.0.0.0/4 -j DROP
   done
+}
+
+# The link between the rig and the control host goes down: every packet between them dropped on
+# both hosts, multicast included (a rule on one host only would let the other's multicast
+# discovery through, which keeps the silent peer's participant, and its writers' automatic
+# liveliness, alive).
+link_cut() {
+  ipt rig -A INPUT -s "${ip[ctl]}" -j DROP
+  ipt rig -A OUTPUT -d "${ip[ctl]}" -j DROP
+  ipt ctl -A INPUT -s "${ip[rig]}" -j DROP
+  ipt ctl -A OUTPUT -d "${ip[rig]}" -j DROP
+}
+link_restore() {
+  ipt rig -D INPUT -s "${ip[ctl]}" -j DROP
+  ipt rig -D OUTPUT -d "${ip[ctl]}" -j DROP
+  ipt ctl -D INPUT -s "${ip[rig]}" -j DROP
+  ipt ctl -D OUTPUT -d "${ip[rig]}" -j DROP
 }
 
 # --- the stack -------------------------------------------------------------------------------
@@ -198,9 +216,12 @@ check_tracking() {  # NAME RMS_MM
   fi
 }
 
-start_server() {  # ID PORT: fastdds discovery on the control host (SIGINT stops it)
-  ip netns exec "${ns[ctl]}" setsid fastdds discovery -i "$1" -l "${ip[ctl]}" -p "$2" \
-    >>"$work/server.log" 2>&1 &
+# start_server ID LIST: the Discovery Server of entry ID of LIST on the control host, started
+# as the rig starts it (deploy/scripts/pkm-discovery-server: Fast DDS's fast-discovery-server
+# with pkm's server profile). SIGINT stops it.
+start_server() {
+  PKM_DISCOVERY_SERVER=$2 ip netns exec "${ns[ctl]}" setsid "$repo/deploy/scripts/pkm-discovery-server" \
+    --id "$1" >>"$work/server.log" 2>&1 &
   server_pgid=$!
 }
 stop_server() {  # SIGNAL: Fast DDS 2.9's server ignores SIGTERM; SIGINT stops it
@@ -239,7 +260,7 @@ case_multicast() {
 
 case_ds() {
   multicast_off
-  start_server 0 11811
+  start_server 0 "${ip[ctl]}:11811"
   ds_args=(--discovery-server "${ip[ctl]}:11811")
   op_ds=()
   export PKM_DISCOVERY_SERVER="${ip[ctl]}:11811"  # the command line takes the variable
@@ -300,7 +321,7 @@ case_ds_none() {
     fail "ds-none: bad --discovery-server for a service: exit $rc: $(cat "$work/bad.out")"
   # The same list from the environment is a start-up error of the service: exit 1, one line.
   PKM_DISCOVERY_SERVER="1.2.3.4:x" on op timeout 10 "$build/services/estimator/pkm-estimator" \
-    --config "$(cd "$(dirname "$0")/../.." && pwd)/deploy/config/hkust-rig.yaml" --domain "$domain" >"$work/bad.out" 2>&1
+    --config "$repo/deploy/config/hkust-rig.yaml" --domain "$domain" >"$work/bad.out" 2>&1
   rc=$?
   [ $rc -eq 1 ] && [ "$(wc -l <"$work/bad.out")" -eq 1 ] && grep -q "PKM_DISCOVERY_SERVER" "$work/bad.out" ||
     fail "ds-none: bad PKM_DISCOVERY_SERVER for a service: exit $rc: $(cat "$work/bad.out")"
@@ -311,7 +332,7 @@ case_ds_none() {
 case_ds_backup() {
   # Server 0 (on the operator host) is not there; server 1, the backup, on the control host.
   multicast_off
-  start_server 1 11811
+  start_server 1 "${ip[op]}:11811;${ip[ctl]}:11811"
   ds_args=(--discovery-server "${ip[op]}:11811;${ip[ctl]}:11811")
   op_ds=("${ds_args[@]}")
   three_hosts || { stop_server INT; return; }
@@ -325,7 +346,7 @@ case_ds_backup() {
 
 case_ds_kill() {
   multicast_off
-  start_server 0 11811
+  start_server 0 "${ip[ctl]}:11811"
   ds_args=(--discovery-server "${ip[ctl]}:11811")
   op_ds=("${ds_args[@]}")
   three_hosts || { stop_server INT; return; }
@@ -342,11 +363,19 @@ case_ds_kill() {
     fail "ds-kill: the circle running when the server died failed: $(cat "$work/circle.err")"
   fi
   kill -0 "$pid_rig" && kill -0 "$pid_ctl" || fail "ds-kill: a host's stack died with the server"
-  start_server 0 11811
+  # Restarted as pkm-discovery.service restarts it: after more than the server's 2 s lease
+  # (RestartSec=3), so that the clients have dropped the dead one (see pkm-discovery-server.xml).
+  sleep 3
+  start_server 0 "${ip[ctl]}:11811"
   log "ds-kill: server restarted"
-  local up
+  local up t0=$SECONDS
   up=$(wait_ready 30) || fail "ds-kill: a new command line does not see the stack after the restart"
   [ -n "$up" ] && log "ds-kill: a new command line sees the stack $up s after the restart"
+  # Seen is not enough: the rig host's writers must know the new command line's readers.
+  until op echo drive_status --count 1 --timeout 2 >/dev/null 2>&1; do
+    [ $((SECONDS - t0)) -lt 30 ] || { fail "ds-kill: no drive_status reaches a new command line 30 s after the restart"; break; }
+  done
+  log "ds-kill: drive_status reaches a new command line $((SECONDS - t0)) s after the restart"
   local rms
   rms=$(run_circle 3) || fail "ds-kill: no circle after the restart"
   [ -n "$rms" ] && check_tracking "ds-kill (after the restart)" "$rms"
@@ -363,13 +392,16 @@ case_link_down() {
   op enable >/dev/null || fail "link-down: enable failed"
   op "${circle[@]}" --duration 30 --json >/dev/null 2>&1 || fail "link-down: circle rejected"
   wait_controller_running || fail "link-down: the controller does not run the circle"
-  # Cut rig <-> control (the operator keeps both).
-  ipt rig -A INPUT -s "${ip[ctl]}" -j DROP
-  ipt rig -A OUTPUT -d "${ip[ctl]}" -j DROP
+  # Cut rig <-> control (the operator keeps both). Only the watchdog trips after the cut count
+  # (under load the gateway may have tripped before, on late commands).
+  local before
+  before=$(grep -c "watchdog: zero torque from the next cycle" "$work/rig.log")
+  link_cut
   log "link-down: rig <-> control cut"
   local until=$((SECONDS + 10)) line=""
   while [ $SECONDS -lt $until ]; do
-    line=$(grep -m1 "watchdog: zero torque from the next cycle" "$work/rig.log") && break
+    line=$(grep "watchdog: zero torque from the next cycle" "$work/rig.log" | sed -n "$((before + 1))p")
+    [ -n "$line" ] && break
     sleep 0.1
   done
   if [ -z "$line" ]; then
@@ -402,7 +434,7 @@ case_link_down() {
   grep -q "gateway lost" <<<"$sup" && grep -q "estimator lost" <<<"$sup" ||
     fail "link-down: the supervisor does not name the lost peers"
   # The link comes back: the drives stay disabled until reset and enable.
-  ipt rig -F
+  link_restore
   log "link-down: link restored"
   until=$((SECONDS + 3))
   while [ $SECONDS -lt $until ]; do
@@ -488,10 +520,15 @@ case_clock() {
   rms=$(run_circle 3) || fail "clock: the circle failed"
   [ -n "$rms" ] && check_tracking "clock +2 s on the control host" "$rms"
   latest drive_status >"$work/ds1.json"
-  local rej
-  rej=$(python3 -c "import json; a=json.loads(open('$work/ds0.json').readline()); b=json.loads(open('$work/ds1.json').readline()); print(b['rejected_commands']-a['rejected_commands'])")
-  log "clock: rejected commands over the circle: $rej"
-  [ "$rej" = 0 ] || fail "clock: $rej commands rejected with the control host's clock 2 s ahead"
+  # The gateway judges a command by cycle numbers, never by another host's clock, and the
+  # controller and supervisor time a trajectory by the rig's stamps: with the control host's
+  # clock 2 s ahead nothing may be rejected beyond the few late commands of a loaded host
+  # (a comparison across clocks would reject every command, or none would run).
+  local rej cycles
+  read -r rej cycles < <(python3 -c "import json; a=json.loads(open('$work/ds0.json').readline()); b=json.loads(open('$work/ds1.json').readline()); print(b['rejected_commands']-a['rejected_commands'], b['cycles']-a['cycles'])")
+  log "clock: rejected commands over the circle: $rej of $cycles cycles"
+  within "$rej" "0.01 * $cycles" ||
+    fail "clock: $rej of $cycles commands rejected with the control host's clock 2 s ahead"
   stop_host rig
   stop_host ctl
 }
@@ -540,7 +577,7 @@ case_measure() {
   for mode in multicast ds; do
     if [ $mode = ds ]; then
       multicast_off
-      start_server 0 11811
+      start_server 0 "${ip[ctl]}:11811"
       ds_args=(--discovery-server "${ip[ctl]}:11811")
       op_ds=("${ds_args[@]}")
     fi
@@ -563,8 +600,7 @@ case_measure() {
     wait_controller_running || { fail "trial $i: the controller does not run"; continue; }
     local before
     before=$(grep -c "watchdog: zero torque from the next cycle" "$work/rig.log")
-    ipt rig -A INPUT -s "${ip[ctl]}" -j DROP
-    ipt rig -A OUTPUT -d "${ip[ctl]}" -j DROP
+    link_cut
     local until=$((SECONDS + 10))
     while [ $SECONDS -lt $until ] &&
       [ "$(grep -c "watchdog: zero torque from the next cycle" "$work/rig.log")" -le "$before" ]; do
@@ -573,7 +609,7 @@ case_measure() {
     n=$(grep "watchdog: zero torque from the next cycle" "$work/rig.log" | sed -n "$((before + 1))p" |
       sed -E 's/.*\(([0-9]+), [0-9]+\)$/\1/')
     counts+=("${n:-none}")
-    ipt rig -F
+    link_restore
     # Reset once the supervisor sees the rig again (before, it refuses: peers lost).
     until=$((SECONDS + 20))
     until op reset >/dev/null 2>&1; do

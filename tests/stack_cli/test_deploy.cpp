@@ -326,8 +326,22 @@ TEST(Deploy, DiscoveryServerScriptRunsFastDdsServerForItsEntryAndStopsOnSigint) 
       "cat $log; rm -f $log");
   EXPECT_NE(r.out.find("rc=0"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("Server ID:          1"), std::string::npos) << r.out;
+  // With -x the profile's protocol wins over the tool's: pkm's profile must keep it a SERVER
+  // (a SIMPLE participant on the server's port serves no client).
+  EXPECT_NE(r.out.find("Participant Type:   SERVER"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("pkm-discovery-server.xml"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("UDPv4:[127.0.0.1]:" + std::to_string(port)), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("Server shut down"), std::string::npos) << r.out;
+}
+
+TEST(Deploy, DiscoveryServerScriptNamesAnUnreadableProfile) {
+  const std::string script = (kDeploy / "scripts" / "pkm-discovery-server").string();
+  const auto r = test::runCommand("PKM_DISCOVERY_SERVER=127.0.0.1:11811 "
+                                  "PKM_DISCOVERY_SERVER_PROFILE=/nonexistent/server.xml " +
+                                  script + " 2>&1; echo rc=$?");
+  EXPECT_NE(r.out.find("rc=1"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("cannot read /nonexistent/server.xml"), std::string::npos) << r.out;
+  EXPECT_EQ(std::count(r.out.begin(), r.out.end(), '\n'), 2) << "one line, then rc: " << r.out;
 }
 
 TEST(Deploy, DockerfilesStartFromAPlainDebian12AndRunWithoutTheToolchain) {

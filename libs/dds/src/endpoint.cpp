@@ -115,6 +115,13 @@ bool WriterBase::waitForReaders(int n, std::chrono::milliseconds timeout) const 
   return true;
 }
 
+bool WriterBase::waitForAcknowledgments(std::chrono::milliseconds timeout) const {
+  const auto ns = std::chrono::duration_cast<std::chrono::nanoseconds>(timeout).count();
+  const eprosima::fastrtps::Duration_t d(static_cast<int32_t>(ns / 1'000'000'000),
+                                         static_cast<uint32_t>(ns % 1'000'000'000));
+  return impl_->writer->wait_for_acknowledgments(d) == ReturnCode_t::RETCODE_OK;
+}
+
 struct ReaderBase::Impl {
   EndpointStatus status;
   EndpointCallbacks callbacks;

@@ -25,6 +25,9 @@ class WriterBase {
   const EndpointStatus& status() const;
   /// Blocks until at least n readers are matched or the timeout passes (start-up only).
   bool waitForReaders(int n, std::chrono::milliseconds timeout) const;
+  /// Reliable writers: blocks until every matched reader has acknowledged every sample
+  /// written, or the timeout passes; false on timeout (command-line tools, never a cycle).
+  bool waitForAcknowledgments(std::chrono::milliseconds timeout) const;
 
  private:
   struct Impl;
