@@ -33,6 +33,8 @@ class OperatorGate {
       : n_(num_drives), joints_(joints) {}
 
   Outcome onOperator(const msg::OperatorCommand& op);
+  /// "operator command taken: enable" etc., a string literal for the gateway's log.
+  static const char* describe(msg::OperatorAction action);
   /// Each cycle, with whether the supervisor's liveliness is asserted. True when this call
   /// latched ESTOP (the supervisor was lost).
   bool onSupervisorAlive(bool alive);

@@ -326,6 +326,7 @@ struct DriveGatewayNode::Impl {
         continue;
       }
       if (o == OperatorGate::Outcome::kRepeat) continue;
+      log.push(Level::kInfo, OperatorGate::describe(op.action()), cycle);
       if (o == OperatorGate::Outcome::kReset) {
         guard.resetWatchdog();
         network.reset(monotonicNs(), out);  // fault reset edges, reconfiguration

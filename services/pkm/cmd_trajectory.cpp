@@ -89,11 +89,20 @@ int runTrajectory(const Args& args, msg::Trajectory traj) {
     // Deciding "no controller" from the matched count at the verdict lost the first circle
     // after start-up in 1 of 3 tries.
     waitForControllerStatusWriter(monitor, participant, timeout, args.get("timeout", "5"));
+  } else {
+    // Without --wait a controller is not required, but one that is there must get the
+    // trajectory: give its participant a second to be discovered.
+    const auto until = std::chrono::steady_clock::now() + std::min<std::chrono::milliseconds>(
+                                                               timeout, std::chrono::seconds(1));
+    while (monitor.stats("controller_status").writers < 1 &&
+           std::chrono::steady_clock::now() < until) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));  // discovery has no event here
+    }
   }
   const auto cs = monitor.latest<msg::ControllerStatus>("controller_status");
   traj.id(commander.freshTrajectoryId(cs ? cs->trajectory_id() : 0));
   recorder.follow(traj.id());  // before the verdict: the controller starts on acceptance
-  const Verdict v = commander.submit(traj);
+  const Verdict v = commander.submit(traj, monitor.stats("controller_status").writers > 0 ? 2 : 1);
   Json out = {{"id", v.id},
               {"accepted", v.accepted},
               {"trajectory", toJson(traj)},

@@ -1,6 +1,7 @@
 #include "dds_commander.hpp"
 
 #include <algorithm>
+#include <iostream>
 #include <stdexcept>
 
 #include "dds_message_json.hpp"
@@ -11,6 +12,9 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 using namespace std::chrono_literals;
+
+// How long a command waits for its readers' acknowledgments before it exits anyway.
+constexpr std::chrono::milliseconds kAckWait = 1000ms;
 
 std::uint64_t wallClockNs() {
   return static_cast<std::uint64_t>(std::chrono::duration_cast<std::chrono::nanoseconds>(
@@ -127,6 +131,14 @@ OperatorResult Commander::operate(msg::OperatorAction action, int joint) {
   // command written before its reader matched ours never reaches it, and the supervisor's
   // confirmation alone does not show that: seen across hosts, a `pkm reset` from a command
   // line started after the link came back reset the supervisor and not the gateway's latch.
+  // The gateway's participant may be discovered after the supervisor's: give it a second.
+  {
+    const auto until = Clock::now() + std::min<Clock::duration>(timeout_, 1s);
+    while (status_reader_->status().matched.load() < 1 && Clock::now() < until &&
+           (stop_ == nullptr || !stop_->load())) {
+      pollState(std::min(until, Clock::now() + 20ms));
+    }
+  }
   {
     const auto until = Clock::now() + timeout_;
     const int readers = 1 + (status_reader_->status().matched.load() > 0 ? 1 : 0);
@@ -166,14 +178,13 @@ OperatorResult Commander::operate(msg::OperatorAction action, int joint) {
         !needs_gateway || (last_status_ && gatewayReflects(action, *last_status_));
     if (supervisor_ok && gateway_ok) {
       // Every matched reader (the gateway's too) has the command before this process exits
-      // and takes its writer with it.
-      const auto left = std::max<Clock::duration>(until - Clock::now(), 500ms);
-      if (!op_writer_->waitForAcknowledgments(
-              std::chrono::duration_cast<std::chrono::milliseconds>(left))) {
-        throw std::runtime_error(std::string("the supervisor confirmed ") +
-                                 operatorActionName(action) + " but not every reader of " +
-                                 dds::kOperatorCommandTopic + " acknowledged it within " +
-                                 seconds(timeout_));
+      // and takes its writer with it. Bounded and not an error: a reader that died stays
+      // matched until its participant's lease ends and never acknowledges (an estop must not
+      // wait for it).
+      if (!op_writer_->waitForAcknowledgments(kAckWait)) {
+        std::cerr << "pkm: warning: not every reader of " << dds::kOperatorCommandTopic
+                  << " acknowledged the command within " << seconds(kAckWait)
+                  << " (a peer that has just died?)\n";
       }
       r.state = *last_state_;
       return r;
@@ -216,9 +227,21 @@ std::uint32_t Commander::freshTrajectoryId(std::uint32_t controller_trajectory_i
   return id == 0 ? 1 : id;
 }
 
-Verdict Commander::submit(msg::Trajectory trajectory) {
+Verdict Commander::submit(msg::Trajectory trajectory, int readers) {
   if (trajectory.id() == 0) trajectory.id(freshTrajectoryId());
   const std::uint32_t id = trajectory.id();
+  // The controller's reader must have matched ours too: a trajectory written before it did
+  // never reaches the controller, which then never runs what the supervisor accepted (seen
+  // across hosts after a link came back).
+  const auto match_until = Clock::now() + timeout_;
+  while (traj_writer_->status().matched.load() < readers) {
+    if (Clock::now() >= match_until || (stop_ != nullptr && stop_->load())) {
+      throw std::runtime_error(std::string("the controller is there but its reader of ") +
+                               dds::kTrajectoryTopic + " did not match within " +
+                               seconds(timeout_));
+    }
+    pollState(std::min(match_until, Clock::now() + 20ms));
+  }
   if (!traj_writer_->write(trajectory)) throw std::runtime_error("cannot write the trajectory");
   const auto verdict = waitForState([id](const msg::SupervisorState& s) {
     return s.accepted_trajectory() == id || s.rejected_trajectory() == id;
@@ -231,6 +254,11 @@ Verdict Commander::submit(msg::Trajectory trajectory) {
   v.id = id;
   v.state = *verdict;
   v.accepted = verdict->accepted_trajectory() == id;
+  if (v.accepted && !traj_writer_->waitForAcknowledgments(kAckWait)) {
+    std::cerr << "pkm: warning: not every reader of " << dds::kTrajectoryTopic
+              << " acknowledged trajectory " << id << " within " << seconds(kAckWait)
+              << " (a peer that has just died?)\n";
+  }
   if (!v.accepted) {
     v.reason = verdict->reason().to_string();
     // The supervisor may say "trajectory <id> rejected: why"; keep the why.

@@ -70,7 +70,10 @@ class Commander {
 
   /// Submits the trajectory (with a fresh id if its id is 0) and waits for the verdict
   /// (throws if none comes within the timeout).
-  Verdict submit(msg::Trajectory trajectory);
+  /// readers: the trajectory's readers that must have matched before it goes out (the
+  /// supervisor, 1; with a controller on the domain, 2); each of them acknowledges it before
+  /// submit returns an accepted verdict.
+  Verdict submit(msg::Trajectory trajectory, int readers = 1);
 
   /// Every wait ends early (as on a timeout) once *stop is set.
   void setStop(const std::atomic<bool>* stop) { stop_ = stop; }

@@ -198,6 +198,7 @@ struct SimGatewayNode::Impl {
         continue;
       }
       if (o == OperatorGate::Outcome::kRepeat) continue;
+      log.push(Level::kInfo, OperatorGate::describe(op.action()), cycle);
       if (o == OperatorGate::Outcome::kReset) {
         plant_fault = false;
         guard.resetWatchdog();

@@ -242,6 +242,7 @@ wait_controller_running() {
       python3 -c "import json; d=json.loads(open('$work/cs.json').readline()); exit(0 if d['trajectory_id'] and d['mode'] == 'RUNNING' else 1)" 2>/dev/null &&
       return 0
   done
+  log "the controller's last status: $(cat "$work/cs.json" 2>/dev/null)"
   return 1
 }
 
@@ -390,7 +391,11 @@ case_link_down() {
   op_ds=()
   three_hosts || return
   op enable >/dev/null || fail "link-down: enable failed"
-  op "${circle[@]}" --duration 30 --json >/dev/null 2>&1 || fail "link-down: circle rejected"
+  # A slow circle (0.08 m/s): zero torque is no brake, and the simulated arm (friction 0.02 N m)
+  # coasts freely. Cut during the 1 Hz demo circle (0.5 m/s), it coasted to where the
+  # estimator's FK fails (ee_state invalid), and no controller can move it after the reset.
+  op circle --center 0.30,0.0 --radius 0.05 --frequency 0.25 --timeout 15 --duration 30 --json \
+    >/dev/null 2>&1 || fail "link-down: circle rejected"
   wait_controller_running || fail "link-down: the controller does not run the circle"
   # Cut rig <-> control (the operator keeps both). Only the watchdog trips after the cut count
   # (under load the gateway may have tripped before, on late commands).
@@ -598,7 +603,8 @@ case_measure() {
   local i n counts=()
   for i in $(seq "$trials"); do
     op enable >/dev/null 2>&1 || fail "trial $i: enable refused"
-    op "${circle[@]}" --duration 60 --json >/dev/null 2>&1 || fail "trial $i: circle rejected"
+    op circle --center 0.30,0.0 --radius 0.05 --frequency 0.25 --timeout 15 --duration 60 \
+      --json >/dev/null 2>&1 || fail "trial $i: circle rejected"  # slow: see case_link_down
     wait_controller_running || { fail "trial $i: the controller does not run"; continue; }
     local before
     before=$(grep -c "watchdog: zero torque from the next cycle" "$work/rig.log")
