@@ -282,8 +282,22 @@
         <durability><kind>VOLATILE</kind></durability>
       </qos>
     </data_writer>
+    <!-- keep-last 64: pkm echo prints every sample, and one that is slower for a moment than
+         a cyclic topic (1 kHz, or flat out in lock-step) catches up instead of losing some -->
     <data_reader profile_name="monitor_reader">
-      <topic><historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos></topic>
+      <topic><historyQos><kind>KEEP_LAST</kind><depth>64</depth></historyQos></topic>
+      <qos>
+        <data_sharing><kind>OFF</kind></data_sharing>
+        <reliability><kind>BEST_EFFORT</kind></reliability>
+        <durability><kind>VOLATILE</kind></durability>
+      </qos>
+    </data_reader>
+    <!-- pkm record, for every topic but the state topics (which it reads with their own
+         reliable, transient-local reader): best-effort and no deadline, so it matches both the
+         real-time and the lock-step writers; it takes each sample in the listener, the deep
+         history only covers a moment when the listener is late -->
+    <data_reader profile_name="recorder_reader">
+      <topic><historyQos><kind>KEEP_LAST</kind><depth>256</depth></historyQos></topic>
       <qos>
         <data_sharing><kind>OFF</kind></data_sharing>
         <reliability><kind>BEST_EFFORT</kind></reliability>

@@ -1,5 +1,6 @@
 # The one DDS layer: the only code that includes Fast DDS headers.
-add_library(pkm_dds src/participant.cpp src/endpoint.cpp src/topics.cpp src/shm_cleanup.cpp)
+add_library(pkm_dds src/participant.cpp src/endpoint.cpp src/raw_endpoint.cpp src/topics.cpp
+                    src/shm_cleanup.cpp)
 add_library(pkm::dds ALIAS pkm_dds)
 target_include_directories(pkm_dds PUBLIC include)
 target_link_libraries(pkm_dds PUBLIC pkm::msgs PRIVATE fastrtps pkm_warnings)

@@ -19,6 +19,15 @@ target_sources(pkm PRIVATE cmd_topics.cpp cmd_status.cpp cmd_operator.cpp cmd_tr
                            launch_children.cpp launch_demo.cpp dds_fastdds_workaround.cpp
                            dds_sanitizer_defaults.cpp)
 target_link_libraries(pkm PRIVATE pkm::dds fastrtps)
+
+# pkm record / replay / plot: MCAP files with the IDL text as each type's omgidl schema,
+# embedded from idl/pkm_msgs.idl into a header generated in the build tree.
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/idl/pkm_msgs.idl)
+file(READ ${PROJECT_SOURCE_DIR}/idl/pkm_msgs.idl PKM_IDL_TEXT)
+configure_file(pkm_idl_text.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/generated/pkm_idl_text.hpp @ONLY)
+target_include_directories(pkm PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
+target_sources(pkm PRIVATE cmd_record.cpp cmd_replay.cpp cmd_plot.cpp mcap_recording.cpp)
+target_link_libraries(pkm PRIVATE pkm::mcap)
 target_link_libraries(pkm PRIVATE pkm::service)  # gateway_safety: a rejection in words
 target_compile_definitions(pkm PRIVATE
     PKM_DEFAULT_CONFIG="${PROJECT_SOURCE_DIR}/deploy/config/hkust-rig.yaml"

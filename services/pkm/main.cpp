@@ -35,6 +35,9 @@ int runFault(const std::vector<std::string>& argv);
 int runMove(const std::vector<std::string>& argv);
 int runCircle(const std::vector<std::string>& argv);
 int runLaunch(const std::vector<std::string>& argv);
+int runRecord(const std::vector<std::string>& argv);
+int runReplay(const std::vector<std::string>& argv);
+int runPlot(const std::vector<std::string>& argv);
 extern const char* const kTopicsHelp;
 extern const char* const kEchoHelp;
 extern const char* const kStatusHelp;
@@ -46,6 +49,9 @@ extern const char* const kFaultHelp;
 extern const char* const kMoveHelp;
 extern const char* const kCircleHelp;
 extern const char* const kLaunchHelp;
+extern const char* const kRecordHelp;
+extern const char* const kReplayHelp;
+extern const char* const kPlotHelp;
 
 const std::vector<Command>& commands() {
   static const std::vector<Command> list = {
@@ -66,6 +72,11 @@ const std::vector<Command>& commands() {
       {"topics", "the pkm topics, types and QoS profiles; --live: what is on the domain",
        kTopicsHelp, runTopics},
       {"echo", "print the decoded samples of a pkm topic", kEchoHelp, runEcho},
+      {"record", "record the pkm topics into an MCAP file (Foxglove, rosbag2)", kRecordHelp,
+       runRecord},
+      {"replay", "republish a pkm record file with its recorded timing", kReplayHelp, runReplay},
+      {"plot", "PNGs of a pkm record file: tracking error, sigma_min, torques, latency", kPlotHelp,
+       runPlot},
       {"enable", "operator: enable the drives (supervisor operational: READY)", kEnableHelp,
        runEnable},
       {"hold", "operator: hold position (supervisor -> HOLD)", kHoldHelp, runHold},

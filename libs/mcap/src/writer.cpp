@@ -146,6 +146,7 @@ void Writer::write(std::uint16_t channel_id, std::uint64_t log_time, std::uint64
   e.raw(data, size);
   e.end(at);
   ++chunk_messages_;
+  ++stats_.message_count;
   if (chunk_.size() >= options_.chunk_size) flushChunk();
 }
 

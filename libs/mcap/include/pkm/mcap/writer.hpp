@@ -52,6 +52,7 @@ class Writer {
   /// Throws McapError on a write failure (after finishing the file with what fitted).
   void close();
 
+  /// Messages given to write() (those lost to a write failure included).
   std::uint64_t messageCount() const { return stats_.message_count; }
   /// Bytes in the file so far (chunks written, not the open one).
   std::uint64_t bytesWritten() const { return offset_; }
