@@ -33,8 +33,9 @@ extern const char* const kRecordHelp =
     "idl/pkm_msgs.idl), one channel per topic named as on the wire, message encoding 'cdr'\n"
     "(each sample exactly as its writer serialised it, encapsulation header included),\n"
     "log_time = when pkm record received it, publish_time = the writer's source timestamp\n"
-    "(both ns since the Unix epoch). Uncompressed chunks, each with its message indexes; a\n"
-    "summary (schemas, channels, statistics, chunk index) so that readers can seek.\n"
+    "(both ns since the Unix epoch). Uncompressed chunks (128 KiB, or what came in a second),\n"
+    "each with its message indexes; a summary (schemas, channels, statistics, chunk index)\n"
+    "so that readers can seek.\n"
     "A progress line goes to stderr once a second. Ctrl-C / SIGTERM (or --duration) finish the\n"
     "file. If writing fails (disk full, file-size limit), pkm record stops with an error and\n"
     "exit 1, and the file is finished with the chunks that fitted (a valid MCAP file).\n"
@@ -133,7 +134,7 @@ int runRecord(const std::vector<std::string>& argv) {
   ::signal(SIGXFSZ, SIG_IGN);
   std::unique_ptr<mcap::Writer> writer;
   try {
-    writer = std::make_unique<mcap::Writer>(out, mcap::WriterOptions{"", "pkm record", 256 * 1024});
+    writer = std::make_unique<mcap::Writer>(out, mcap::WriterOptions{"", "pkm record", 128 * 1024});
   } catch (const mcap::McapError& e) {
     throw std::runtime_error(out + ": " + e.what());
   }
@@ -186,6 +187,7 @@ int runRecord(const std::vector<std::string>& argv) {
   std::atomic<std::uint64_t> bytes_written{writer->bytesWritten()};
   std::string write_error;
   std::thread file_thread([&] {
+    auto next_chunk = std::chrono::steady_clock::now() + std::chrono::seconds(1);
     for (;;) {
       auto batch = queue.take(std::chrono::milliseconds(100));
       if (batch.empty() && !writing) break;
@@ -198,6 +200,16 @@ int runRecord(const std::vector<std::string>& argv) {
           write_error = e.what();
           g_stop = true;
         }
+      }
+      // A chunk at least once a second, so that a failure loses at most a second.
+      if (write_error.empty() && std::chrono::steady_clock::now() >= next_chunk) {
+        try {
+          writer->endChunk();
+        } catch (const mcap::McapError& e) {
+          write_error = e.what();
+          g_stop = true;
+        }
+        next_chunk = std::chrono::steady_clock::now() + std::chrono::seconds(1);
       }
       bytes_written = writer->bytesWritten();
     }

@@ -48,6 +48,9 @@ class Writer {
   /// fitted, see above; further calls throw).
   void write(std::uint16_t channel_id, std::uint64_t log_time, std::uint64_t publish_time,
              const std::uint8_t* data, std::size_t size);
+  /// Writes the open chunk now (if it holds messages): a writer that wants what it has to be
+  /// in the file by some time calls this. Throws McapError on a write failure (as write()).
+  void endChunk() { flushChunk(); }
   /// Writes the open chunk, Data End, the summary and the Footer; closes the file. Idempotent.
   /// Throws McapError on a write failure (after finishing the file with what fitted).
   void close();
