@@ -45,6 +45,13 @@ case "${1:-}" in
   *) echo "usage: setup.sh [--runtime | --build]" >&2; exit 2 ;;
 esac
 
+# tests/mcap judges pkm record's files with npm packages (@mcap/core, ...) run by node: Debian's
+# nodejs and npm, only where no npm is installed (a node from elsewhere, e.g. NodeSource's,
+# already brings its npm, and Debian's npm would conflict with it).
+if [ -z "${1:-}" ] && ! command -v npm >/dev/null 2>&1; then
+  wanted+=(nodejs npm)
+fi
+
 if [ "$(id -u)" -ne 0 ]; then
   echo "setup.sh: must run as root (it installs Debian packages)" >&2
   exit 1
