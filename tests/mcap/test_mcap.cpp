@@ -130,7 +130,7 @@ TEST(Mcap, EveryTruncationIsRejected) {
   EXPECT_NE(errorOf({b.begin(), b.end() - 1}).find("truncated"), std::string::npos);
 }
 
-TEST(Mcap, EveryFlippedByteIsRejectedOrHarmless) {
+TEST(Mcap, EveryFlippedByteBeforeTheFooterCrcIsRejected) {
   // Every byte is covered by a CRC (data section, chunk, summary) except the Footer's CRC
   // field itself and the closing magic: flipping any other byte must be detected.
   const auto b = slurp(writeSample("flip.mcap", 30, 256));

@@ -7,8 +7,8 @@
 #     a second recorder under a file-size limit (ulimit -f: write() fails with EFBIG, as on a
 #     full disk with ENOSPC) fails with one clear line and leaves a valid MCAP file; pkm plot
 #     draws its four PNGs.
-#  2. pkm replay of the recording's ee_state is received by pkm echo, every sample equal, in
-#     about the recorded time over the rate.
+#  2. pkm replay of the recording's ee_state (at half speed) is received by pkm echo, every
+#     sample equal, in about the recorded time over the rate.
 #  3. Bad input: replay of a truncated, a corrupt, a foreign (valid MCAP by @mcap/core, not
 #     pkm's) and a non-MCAP file: one line naming the file, exit 1, nothing published;
 #     record into an unwritable path: one line, exit 1.
@@ -126,13 +126,15 @@ for f in tracking_error sigma_min torques loop_latency; do
     fail "$f.png is not a PNG"
 done
 
-echo "== 2. replay ee_state at rate 2 into pkm echo"
+# Rate 0.5: half the recorded pace (about 500 samples/s, best-effort), so that a loaded machine
+# does not make pkm echo miss some, and the rate is seen to scale the timing.
+echo "== 2. replay ee_state at rate 0.5 into pkm echo"
 "$pkm" echo ee_state --json "${dds[@]}" >"$tmp/replayed.jsonl" 2>"$tmp/replayed.err" &
 echo_rp=$!
 pids+=("$echo_rp")
 n_ee=$(check count "$tmp/run.mcap" pkm/ee_state)
 span=$(check span "$tmp/run.mcap" pkm/ee_state)
-"$pkm" replay "$tmp/run.mcap" --topics ee_state --rate 2 --wait-readers 20 "${dds[@]}" \
+"$pkm" replay "$tmp/run.mcap" --topics ee_state --rate 0.5 --wait-readers 20 "${dds[@]}" \
   >"$tmp/replay.out" 2>"$tmp/replay.err" || fail "pkm replay failed: $(cat "$tmp/replay.err")"
 cat "$tmp/replay.out"
 wait_for 20 test "$(lines "$tmp/replayed.jsonl")" -ge "$n_ee" || true
@@ -140,9 +142,9 @@ kill -INT "$echo_rp"
 wait_for 20 gone "$echo_rp" || fail "pkm echo did not stop"
 check equal "$tmp/run.mcap" pkm/ee_state "$tmp/replayed.jsonl" || fail "replayed ee_state differs from the recording"
 took=$(sed -n 's/.* published in \([0-9.]*\) s.*/\1/p' "$tmp/replay.out")
-awk -v t="$took" -v s="$span" 'BEGIN { exit !(t >= 0.8 * s / 2 && t <= s / 2 + 3) }' ||
-  fail "replay took $took s for a recorded span of $span s at rate 2"
-echo "replay took $took s for $span s recorded at rate 2"
+awk -v t="$took" -v s="$span" 'BEGIN { exit !(t >= 0.8 * s / 0.5 && t <= s / 0.5 + 3) }' ||
+  fail "replay took $took s for a recorded span of $span s at rate 0.5"
+echo "replay took $took s for $span s recorded at rate 0.5"
 
 echo "== 3. bad input"
 "$pkm" echo ee_state --json "${dds[@]}" >"$tmp/bad.jsonl" 2>/dev/null &
