@@ -11,6 +11,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <random>
 #include <string>
 #include <vector>
 
@@ -140,6 +141,43 @@ TEST(Mcap, EveryFlippedByteBeforeTheFooterCrcIsRejected) {
     c[i] ^= 0x5A;
     ASSERT_FALSE(errorOf(c).empty()) << "flipping byte " << i << " went unnoticed";
   }
+}
+
+// Without CRCs (written as 0, which the spec allows) damage reaches the structural checks:
+// random bytes overwritten, seeded, must never read out of bounds (ASan / UBSan in the
+// sanitizer pass) and either parse or be refused with one McapError line.
+TEST(Mcap, RandomDamageWithoutCrcsIsRefusedOrParsed) {
+  const std::string path = tempPath("nocrc.mcap");
+  {
+    Writer w(path, {"", "pkm-test", 300, false});
+    const auto s = w.addSchema("pkm::msg::A", "omgidl", "struct A { long x; };");
+    w.addChannel(s, "pkm/a", "cdr", {{"k", "v"}});
+    w.addChannel(s, "pkm/b", "cdr");
+    for (int i = 0; i < 40; ++i) {
+      const auto p = payload(i);
+      w.write(static_cast<std::uint16_t>(i % 2), static_cast<std::uint64_t>(i), 0, p.data(),
+              p.size());
+    }
+    w.close();
+  }
+  const auto b = slurp(path);
+  EXPECT_EQ(parse(b).messages.size(), 40u);
+  std::mt19937 rng(1234);
+  int refused = 0;
+  for (int trial = 0; trial < 3000; ++trial) {
+    auto c = b;
+    const int n = 1 + static_cast<int>(rng() % 4);
+    for (int k = 0; k < n; ++k) {
+      const std::size_t at = rng() % c.size();
+      c[at] = static_cast<std::uint8_t>(trial % 3 == 0 ? 0xFF : rng());
+    }
+    const std::string e = errorOf(c);
+    if (!e.empty()) {
+      ++refused;
+      ASSERT_EQ(e.find('\n'), std::string::npos) << e;
+    }
+  }
+  EXPECT_GT(refused, 1000);  // most damage is structural enough to be seen without CRCs
 }
 
 TEST(Mcap, ChunkCrcMismatchIsNamed) {

@@ -48,7 +48,7 @@ class Decoder {
   }
   [[noreturn]] void fail(const std::string& why) const { throw McapError(what_ + ": " + why); }
   void need(std::uint64_t n) const {
-    if (n > end_ - pos_) fail("field runs past the end of the record");
+    if (pos_ > end_ || n > end_ - pos_) fail("field runs past the end of the record");
   }
 
  private:
@@ -115,7 +115,7 @@ std::string at(const char* what, std::uint64_t offset) {
 /// The record at `pos` of [0, end): its opcode and a length that fits.
 Record recordAt(const std::vector<std::uint8_t>& b, std::uint64_t pos, std::uint64_t end,
                 const char* section) {
-  if (end - pos < 9) {
+  if (pos > end || end - pos < 9) {
     throw McapError(std::string("truncated: ") + section + " ends inside a record header at byte " +
                     std::to_string(pos));
   }

@@ -164,10 +164,10 @@ void Writer::flushChunk() {
   const auto at = e.begin(Op::kChunk);
   e.u64(chunk_start_time_);
   e.u64(chunk_end_time_);
-  e.u64(chunk_.size());                        // uncompressed_size
-  e.u32(crc32(chunk_.data(), chunk_.size()));  // uncompressed_crc
-  e.str("");                                   // compression: none
-  e.u64(chunk_.size());                        // records: uint64 length prefix
+  e.u64(chunk_.size());                                            // uncompressed_size
+  e.u32(options_.crcs ? crc32(chunk_.data(), chunk_.size()) : 0);  // uncompressed_crc
+  e.str("");                                                       // compression: none
+  e.u64(chunk_.size());                                            // records: uint64 length prefix
   e.raw(chunk_.data(), chunk_.size());
   e.end(at);
   ix.chunk_length = b.size();
@@ -207,7 +207,7 @@ std::vector<std::uint8_t> Writer::tail(const std::vector<ChunkIndexEntry>& chunk
   std::vector<std::uint8_t> b;
   Encoder e(b);
   auto at = e.begin(Op::kDataEnd);
-  e.u32(data_crc.value());
+  e.u32(options_.crcs ? data_crc.value() : 0);
   e.end(at);
   const std::uint64_t summary_start = data_end + b.size();
   auto pos = [&] { return data_end + b.size(); };
@@ -301,7 +301,7 @@ std::vector<std::uint8_t> Writer::tail(const std::vector<ChunkIndexEntry>& chunk
   e.u64(summary_start);
   e.u64(summary_offset_start);
   // Summary CRC: from the summary's start through the Footer's summary_offset_start field.
-  e.u32(crc32(b.data() + summary_at, b.size() - summary_at));
+  e.u32(options_.crcs ? crc32(b.data() + summary_at, b.size() - summary_at) : 0);
   e.raw(kMagic, sizeof kMagic);
   return b;
 }

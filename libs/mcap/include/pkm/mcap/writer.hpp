@@ -24,6 +24,9 @@ struct WriterOptions {
   std::string profile;                  ///< Header.profile ("" : no well-known profile)
   std::string library = "pkm";          ///< Header.library
   std::size_t chunk_size = 256 * 1024;  ///< a chunk is written once its records exceed this
+  /// CRCs of the data section, the chunks and the summary (false writes 0: "not computed", as
+  /// the spec allows; the tests use it to reach the reader's structural checks).
+  bool crcs = true;
 };
 
 class Writer {
