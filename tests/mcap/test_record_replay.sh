@@ -155,7 +155,6 @@ head -c $((size / 2)) "$tmp/run.mcap" >"$tmp/truncated.mcap"
 cp "$tmp/run.mcap" "$tmp/corrupt.mcap"
 printf '\x5a' | dd of="$tmp/corrupt.mcap" bs=1 seek=$((size / 3)) conv=notrunc status=none
 check foreign "$tmp/foreign.mcap"
-check verify "$tmp/foreign.mcap" >/dev/null 2>&1 || true # not pkm's: decoding may fail, MCAP is valid
 cp "$tmp/plots/torques.png" "$tmp/picture.mcap"
 expect_bad() { # FILE REASON: one line naming the file, with REASON, exit 1
   local rc=0
