@@ -12,6 +12,7 @@ set -euo pipefail
 # What the binaries link against and call at run time.
 runtime_packages=(
   libfastrtps2.9 libfastcdr1 libyaml-cpp0.7 libspdlog1.10 libfmt9 libcairo2
+  libssl3 openssl           # DDS Security: the file checks (libcrypto), make-pki.sh
   fastdds-tools             # fast-discovery-server (pkm-discovery-server), fastdds shm clean
   iproute2                  # ip link for can0 (pkm-gateway.service)
 )
@@ -21,6 +22,7 @@ build_packages=(
   build-essential cmake ninja-build pkg-config
   libeigen3-dev libyaml-cpp-dev libspdlog-dev nlohmann-json3-dev libcairo2-dev
   libfastrtps-dev libfastcdr-dev fastddsgen
+  libssl-dev                # libs/dds checks the DDS Security files with OpenSSL's C API
 )
 
 # The tests, benchmarks and developer tools on top of the two lists above.

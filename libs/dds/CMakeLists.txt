@@ -1,7 +1,9 @@
 # The one DDS layer: the only code that includes Fast DDS headers.
-add_library(pkm_dds src/participant.cpp src/endpoint.cpp src/topics.cpp src/shm_cleanup.cpp)
+add_library(pkm_dds src/participant.cpp src/endpoint.cpp src/topics.cpp src/shm_cleanup.cpp
+                    src/security.cpp)
 add_library(pkm::dds ALIAS pkm_dds)
 target_include_directories(pkm_dds PUBLIC include)
-target_link_libraries(pkm_dds PUBLIC pkm::msgs PRIVATE fastrtps pkm_warnings)
+find_package(OpenSSL REQUIRED)  # the DDS Security file checks (libssl-dev)
+target_link_libraries(pkm_dds PUBLIC pkm::msgs PRIVATE fastrtps OpenSSL::Crypto pkm_warnings)
 target_compile_definitions(pkm_dds PRIVATE
     PKM_DEFAULT_PROFILES="${PROJECT_SOURCE_DIR}/deploy/dds/pkm-profiles.xml")

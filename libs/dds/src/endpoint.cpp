@@ -22,6 +22,13 @@ using eprosima::fastrtps::types::ReturnCode_t;
 
 namespace {
 
+// With DDS Security on, the profile exists (checked first): access control refused it.
+std::string deniedBy(const Participant& p, const char* action, const std::string& topic) {
+  if (p.securityIdentity().empty()) return "";
+  return ": DDS Security identity '" + p.securityIdentity() + "' may not " + action + " " + topic +
+         " (" + p.permissionsFile() + ")";
+}
+
 class WriterListener : public DataWriterListener {
  public:
   WriterListener(EndpointStatus& s, EndpointCallbacks& cb) : s_(s), cb_(cb) {}
@@ -88,7 +95,8 @@ WriterBase::WriterBase(Participant& p, const std::string& topic, const std::stri
   impl_->writer =
       p.publisher()->create_datawriter_with_profile(t, profile, &impl_->listener, listenerMask());
   if (impl_->writer == nullptr) {
-    throw DdsError("cannot create a writer on " + topic + " with profile '" + profile + "'");
+    throw DdsError("cannot create a writer on " + topic + " with profile '" + profile + "'" +
+                   deniedBy(p, "publish", topic));
   }
 }
 
@@ -140,7 +148,8 @@ ReaderBase::ReaderBase(Participant& p, const std::string& topic, const std::stri
   impl_->reader =
       p.subscriber()->create_datareader_with_profile(t, profile, &impl_->listener, listenerMask());
   if (impl_->reader == nullptr) {
-    throw DdsError("cannot create a reader on " + topic + " with profile '" + profile + "'");
+    throw DdsError("cannot create a reader on " + topic + " with profile '" + profile + "'" +
+                   deniedBy(p, "subscribe", topic));
   }
 }
 

@@ -21,6 +21,7 @@
 #include <fastdds/dds/topic/TypeSupport.hpp>
 #include <fastdds/statistics/topic_names.hpp>
 
+#include "pkm/dds/security.hpp"
 #include "type_registry.hpp"
 
 namespace pkm::dds {
@@ -151,6 +152,45 @@ DiscoveryServerSetup applyDiscoveryServers(DomainParticipantQos& qos,
   return setup;
 }
 
+SecuritySetting resolveSecurity(const ParticipantOptions& options) {
+  SecuritySetting s;
+  s.dir = options.security_dir.empty() ? defaultSecurityDir() : options.security_dir;
+  if (s.dir.empty()) return s;
+  s.identity = options.identity;
+  if (s.identity.empty()) s.identity = defaultIdentity();
+  if (s.identity.empty()) s.identity = options.default_identity;
+  return s;
+}
+
+std::string securityNotice(const ParticipantOptions& options) {
+  const SecuritySetting s = resolveSecurity(options);
+  if (s.dir.empty()) {
+    return "DDS Security off: unsecured participant (no --security DIR, no $PKM_SECURITY)";
+  }
+  return "DDS Security on: identity '" + s.identity + "' from " + s.dir;
+}
+
+// The builtin plugins of Fast DDS 2.9 (PKI-DH, Access-Permissions, AES-GCM-GMAC) on the files
+// of a make-pki.sh directory, checked first (checkSecurityFiles: one line per bad file).
+std::string applySecurity(DomainParticipantQos& qos, const ParticipantOptions& options) {
+  const SecuritySetting security = resolveSecurity(options);
+  if (security.dir.empty()) return "";
+  const SecurityFiles f = securityFiles(security.dir, security.identity);
+  checkSecurityFiles(f);
+  auto& p = qos.properties().properties();
+  auto uri = [](const std::string& file) { return "file://" + file; };
+  p.emplace_back("dds.sec.auth.plugin", "builtin.PKI-DH");
+  p.emplace_back("dds.sec.auth.builtin.PKI-DH.identity_ca", uri(f.identity_ca));
+  p.emplace_back("dds.sec.auth.builtin.PKI-DH.identity_certificate", uri(f.certificate));
+  p.emplace_back("dds.sec.auth.builtin.PKI-DH.private_key", uri(f.private_key));
+  p.emplace_back("dds.sec.access.plugin", "builtin.Access-Permissions");
+  p.emplace_back("dds.sec.access.builtin.Access-Permissions.permissions_ca", uri(f.permissions_ca));
+  p.emplace_back("dds.sec.access.builtin.Access-Permissions.governance", uri(f.governance));
+  p.emplace_back("dds.sec.access.builtin.Access-Permissions.permissions", uri(f.permissions));
+  p.emplace_back("dds.sec.crypto.plugin", "builtin.AES-GCM-GMAC");
+  return security.identity;
+}
+
 namespace {
 
 int domainFrom(int requested) {
@@ -214,11 +254,22 @@ Participant::Participant(const ParticipantOptions& options)
   if (!options.name.empty()) qos.name(options.name);
   if (statisticsFrom(options.statistics)) enableStatistics(qos);
   servers_ = applyDiscoveryServers(qos, options);
+  const SecuritySetting security = resolveSecurity(options);
+  security_identity_ = applySecurity(qos, options);
+  if (!security_identity_.empty()) {
+    permissions_file_ = securityFiles(security.dir, security.identity).permissions;
+  }
   registerTypes();  // before discovery threads exist (see topics.cpp)
   watch_ = std::make_unique<DiscoveryWatch>();
   participant_ = factory->create_participant(static_cast<DomainId_t>(domain_), qos, watch_.get(),
                                              StatusMask::none());
-  if (participant_ == nullptr) throw DdsError("cannot create the DDS participant");
+  if (participant_ == nullptr) {
+    throw DdsError("cannot create the DDS participant" +
+                   (security_identity_.empty()
+                        ? std::string()
+                        : " with DDS Security identity '" + security_identity_ + "' of " +
+                              security.dir + " (Fast DDS's security log above says why)"));
+  }
   publisher_ = participant_->create_publisher(PUBLISHER_QOS_DEFAULT);
   subscriber_ = participant_->create_subscriber(SUBSCRIBER_QOS_DEFAULT);
   if (publisher_ == nullptr || subscriber_ == nullptr) {
@@ -251,7 +302,13 @@ Topic* Participant::topic(const std::string& name, const TypeSupport& type) {
     }
   }
   Topic* topic = participant_->create_topic(name, type.get_type_name(), TOPIC_QOS_DEFAULT);
-  if (topic == nullptr) throw DdsError("cannot create DDS topic " + name);
+  if (topic == nullptr) {
+    throw DdsError("cannot create DDS topic " + name +
+                   (security_identity_.empty()
+                        ? std::string()
+                        : ": DDS Security identity '" + security_identity_ +
+                              "' has no grant for it (" + permissions_file_ + ")"));
+  }
   topics_[name] = topic;
   return topic;
 }

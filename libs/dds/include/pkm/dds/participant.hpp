@@ -65,7 +65,25 @@ struct ParticipantOptions {
   /// in it (GUID prefix of server id i as `fastdds discovery -i i` makes it).
   std::string discovery_servers;
   DiscoveryRole discovery_role = DiscoveryRole::kClient;
+  /// DDS Security (security.hpp): a directory made by deploy/security/make-pki.sh. Empty:
+  /// $PKM_SECURITY; none at all: an unsecured participant, as without security.
+  std::string security_dir;
+  /// The identity of that directory to take part as. Empty: $PKM_IDENTITY, else
+  /// default_identity (a service: its role, e.g. "gateway"; the command line: "operator").
+  std::string identity;
+  std::string default_identity = "operator";
 };
+
+/// The security directory and identity in force for `options` (dir empty: security off).
+struct SecuritySetting {
+  std::string dir;
+  std::string identity;
+};
+SecuritySetting resolveSecurity(const ParticipantOptions& options);
+
+/// The one start-up line about security: "DDS Security on: identity 'gateway' from DIR" or
+/// "DDS Security off: unsecured participant (no --security DIR, no $PKM_SECURITY)".
+std::string securityNotice(const ParticipantOptions& options);
 
 /// Applies the Discovery Server list of `options` (or the default one) to qos: for code that
 /// creates a raw Fast DDS participant. Returns the servers' descriptions and GUID prefixes
@@ -76,6 +94,12 @@ struct DiscoveryServerSetup {
 };
 DiscoveryServerSetup applyDiscoveryServers(eprosima::fastdds::dds::DomainParticipantQos& qos,
                                            const ParticipantOptions& options);
+
+/// Applies the DDS Security setting of `options` (resolveSecurity) to qos, after checking its
+/// files (checkSecurityFiles: throws DdsError with one line). For code that creates a raw
+/// Fast DDS participant. Returns the identity in force ("" : unsecured).
+std::string applySecurity(eprosima::fastdds::dds::DomainParticipantQos& qos,
+                          const ParticipantOptions& options);
 
 /// The default profiles file: $PKM_DDS_PROFILES, else deploy/dds/pkm-profiles.xml of the
 /// source tree this binary was built from.
@@ -98,6 +122,9 @@ class Participant {
   int domain() const { return domain_; }
   /// The Discovery Servers in force, e.g. "server 0 at 169.254.1.2:11811"; empty without.
   const std::vector<std::string>& discoveryServers() const { return servers_.descriptions; }
+  /// The DDS Security identity and permissions file in force ("" when unsecured).
+  const std::string& securityIdentity() const { return security_identity_; }
+  const std::string& permissionsFile() const { return permissions_file_; }
   /// The Discovery Servers from which no announcement has arrived yet (or whose lease
   /// lapsed), described as discoveryServers() does.
   std::vector<std::string> unansweredDiscoveryServers() const;
@@ -115,6 +142,8 @@ class Participant {
   std::string profiles_file_;
   int domain_ = 0;
   DiscoveryServerSetup servers_;
+  std::string security_identity_;
+  std::string permissions_file_;
   std::unique_ptr<DiscoveryWatch> watch_;  ///< outlives participant_ (declared before it)
   eprosima::fastdds::dds::DomainParticipant* participant_ = nullptr;
   eprosima::fastdds::dds::Publisher* publisher_ = nullptr;

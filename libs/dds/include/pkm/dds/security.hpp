@@ -1,0 +1,41 @@
+#pragma once
+// DDS Security (Fast DDS's builtin plugins PKI-DH, Access-Permissions, AES-GCM-GMAC) from a
+// directory made by deploy/security/make-pki.sh, and the checks that turn a bad file into one
+// clear line before Fast DDS sees it.
+
+#include <string>
+
+namespace pkm::dds {
+
+/// The files of one identity in a make-pki.sh directory (absolute paths).
+struct SecurityFiles {
+  std::string dir;
+  std::string identity;
+  std::string identity_ca;     ///< DIR/identity_ca.pem
+  std::string permissions_ca;  ///< DIR/permissions_ca.pem
+  std::string governance;      ///< DIR/governance.p7s (S/MIME, signed by the permissions CA)
+  std::string permissions;     ///< DIR/permissions.p7s (S/MIME, signed by the permissions CA)
+  std::string certificate;     ///< DIR/identities/NAME/cert.pem (signed by the identity CA)
+  std::string private_key;     ///< DIR/identities/NAME/key.pem
+};
+
+/// The file names of identity `identity` in `dir` (nothing is read).
+SecurityFiles securityFiles(const std::string& dir, const std::string& identity);
+
+/// Checks the files with OpenSSL as Fast DDS will use them: every file there; the
+/// certificates PEM and valid now (not before notBefore, not after notAfter); the identity
+/// certificate signed by the identity CA and matching the private key; governance and
+/// permissions S/MIME documents whose signature verifies against the permissions CA; a grant
+/// in permissions whose subject_name is the certificate's subject and whose validity holds.
+/// Throws DdsError with one line "FILE: reason" on the first failure.
+void checkSecurityFiles(const SecurityFiles& files);
+
+/// $PKM_SECURITY, else "" (security off).
+std::string defaultSecurityDir();
+/// $PKM_IDENTITY, else "".
+std::string defaultIdentity();
+
+/// The certificate's subject as Fast DDS's permissions compare it (RFC 2253, "CN=x,O=pkm").
+std::string certificateSubject(const std::string& certificate_file);
+
+}  // namespace pkm::dds
