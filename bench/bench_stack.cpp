@@ -14,6 +14,8 @@
 //                    [--discovery-server IP:PORT[;IP:PORT]]   (every participant of every
 //                    part discovers through that running `fastdds discovery`;
 //                    $PKM_DISCOVERY_SERVER too)
+//                    [--security DIR]   (DDS Security for the stack parts: every service
+//                    with its own identity, the harness as operator; $PKM_SECURITY too)
 
 #include <sched.h>
 #include <sys/wait.h>
@@ -28,6 +30,7 @@
 #include <thread>
 #include <vector>
 
+#include "pkm/dds/security.hpp"
 #include "stack_harness.hpp"
 
 namespace {
@@ -247,6 +250,7 @@ double runLockstep(double seconds, int rt_priority) {
 constexpr const char* kUsage =
     "usage: bench_stack [--seconds S] [--pings N] [--rt-priority P] [--only loop|lockstep]\n"
     "                   [--dds-participant PROFILE] [--discovery-server IP:PORT[;IP:PORT]]\n"
+    "                   [--security DIR]\n"
     "Whole-stack benchmarks (starts the real service processes; about three minutes with the\n"
     "defaults): raw Fast DDS ping-pong, the stack's loop latency at 1 kHz in real-time mode,\n"
     "the machine's wake-up lateness, each with normal scheduling and with SCHED_FIFO; then\n"
@@ -259,6 +263,10 @@ constexpr const char* kUsage =
     "                         $PKM_DDS_PARTICIPANT)\n"
     "  --discovery-server L   IP:PORT[;IP:PORT]: every part discovers through that running\n"
     "                         Fast DDS Discovery Server (default $PKM_DISCOVERY_SERVER)\n"
+    "  --security DIR         DDS Security (deploy/security/make-pki.sh) for the stack parts:\n"
+    "                         the services with their own identities, the harness as\n"
+    "                         operator (default $PKM_SECURITY). The raw ping-pong is skipped:\n"
+    "                         no identity may both read joint_state and write drive_command\n"
     "  -h, --help             this help\n";
 
 // A usage error: one line on stderr, exit code 2.
@@ -278,6 +286,7 @@ int main(int argc, char** argv) {
   std::string only;  // "loop" or "lockstep": one part only
   std::string profile;
   std::string servers;
+  std::string security;
   for (int i = 1; i < argc; ++i) {
     const std::string arg = argv[i];
     if (arg == "--help" || arg == "-h") {
@@ -288,7 +297,8 @@ int main(int argc, char** argv) {
   for (int i = 1; i < argc; ++i) {
     const std::string arg = argv[i];
     const bool known = arg == "--seconds" || arg == "--pings" || arg == "--rt-priority" ||
-                       arg == "--only" || arg == "--dds-participant" || arg == "--discovery-server";
+                       arg == "--only" || arg == "--dds-participant" ||
+                       arg == "--discovery-server" || arg == "--security";
     if (!known) return usageError("unknown option '" + arg + "'");
     if (i + 1 >= argc) return usageError("option " + arg + " needs a value");
     const std::string v = argv[++i];
@@ -311,6 +321,8 @@ int main(int argc, char** argv) {
       only = v;
     } else if (arg == "--discovery-server") {
       servers = v;
+    } else if (arg == "--security") {
+      security = v;
     } else {
       profile = v;
     }
@@ -328,6 +340,12 @@ int main(int argc, char** argv) {
   const std::string in_force = dds::defaultDiscoveryServers(&source);
   std::printf("discovery: %s\n",
               in_force.empty() ? "multicast (the profile's)" : (source + "=" + in_force).c_str());
+  // The harness and the services take DDS Security from the environment too (the services
+  // with their own identities; PKM_IDENTITY would override that, so it goes).
+  if (!security.empty()) setenv("PKM_SECURITY", security.c_str(), 1);
+  unsetenv("PKM_IDENTITY");
+  const bool secured = !dds::defaultSecurityDir().empty();
+  std::printf("%s\n", dds::securityNotice(dds::ParticipantOptions{}).c_str());
 
   for (const int prio : {0, rt}) {
     if (only == "lockstep") break;
@@ -342,14 +360,22 @@ int main(int argc, char** argv) {
     std::printf(
         "wake-up lateness us: p50 %.0f  p99 %.0f  p99.9 %.0f  max %.0f; > 500 us: %.3f %%\n",
         jit.p.p50, jit.p.p99, jit.p.p999, jit.p.max, jit.over_500us_pct);
-    std::printf("== raw Fast DDS ping-pong, two processes, best effort, %s (%d round trips)\n",
-                sched, pings);
-    const Percentiles raw = pingPong(base + (prio > 0 ? 1 : 0), pings);
-    setScheduling(0);
-    std::printf("round trip us: p50 %.1f  p99 %.1f  p99.9 %.1f  max %.1f\n", raw.p50, raw.p99,
-                raw.p999, raw.max);
-    const double three_hops = 3.0 * raw.p50 / 2.0;
-    std::printf("three raw one-way hops (p50): %.1f us\n", three_hops);
+    double three_hops = 0.0;
+    if (secured) {
+      std::printf(
+          "== raw Fast DDS ping-pong skipped: DDS Security on, and no identity may both "
+          "read joint_state and write drive_command\n");
+      setScheduling(0);
+    } else {
+      std::printf("== raw Fast DDS ping-pong, two processes, best effort, %s (%d round trips)\n",
+                  sched, pings);
+      const Percentiles raw = pingPong(base + (prio > 0 ? 1 : 0), pings);
+      setScheduling(0);
+      std::printf("round trip us: p50 %.1f  p99 %.1f  p99.9 %.1f  max %.1f\n", raw.p50, raw.p99,
+                  raw.p999, raw.max);
+      three_hops = 3.0 * raw.p50 / 2.0;
+      std::printf("three raw one-way hops (p50): %.1f us\n", three_hops);
+    }
 
     std::printf("== stack loop latency, real-time mode, 1 kHz, %.0f s of the demo circle, %s\n",
                 seconds, sched);
@@ -360,7 +386,7 @@ int main(int argc, char** argv) {
     std::printf(
         "late cycles: %llu of %llu (%.3f %%)   watchdog trips: %llu   tracking RMS %.3g m\n",
         f.late, f.cycles, f.late_pct, f.trips, f.rms);
-    const bool p50_ok = f.p50 <= 2 * three_hops;
+    const bool p50_ok = secured || f.p50 <= 2 * three_hops;  // secured: no raw reference
     const bool p99_ok = f.p99 <= 1000.0;
     const bool late_ok = f.late_pct < 0.1;
     std::printf(

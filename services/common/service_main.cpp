@@ -67,6 +67,10 @@ ServiceArgs parseServiceArgs(int argc, char** argv, const std::set<std::string>&
     } else if (arg == "--discovery-server") {
       a.discovery_servers = value();
       dds::parseDiscoveryServers(a.discovery_servers, arg);  // throws on a malformed list
+    } else if (arg == "--security") {
+      a.security = value();
+    } else if (arg == "--identity") {
+      a.identity = value();
     } else if (arg == "--lockstep") {
       a.lockstep = true;
     } else if (arg == "--dds-statistics") {
@@ -98,7 +102,25 @@ dds::ParticipantOptions participantOptions(const ServiceArgs& args, const std::s
   o.statistics = args.dds_statistics;
   o.discovery_servers = args.discovery_servers;
   o.discovery_role = dds::DiscoveryRole::kClient;
+  o.security_dir = args.security;
+  o.identity = args.identity;
+  o.default_identity = serviceIdentity(name);
+  static bool told = false;  // once per process, at start-up
+  if (!told) {
+    told = true;
+    spdlog::info("{}: {}", name, dds::securityNotice(o));
+  }
   return o;
+}
+
+std::string serviceIdentity(const std::string& name) {
+  std::string role = name.rfind("pkm-", 0) == 0 ? name.substr(4) : name;
+  const std::string gateway = "gateway";
+  if (role.size() >= gateway.size() &&
+      role.compare(role.size() - gateway.size(), gateway.size(), gateway) == 0) {
+    role = gateway;
+  }
+  return role;
 }
 
 RealtimeResult applyRealtime(int priority) {
@@ -136,6 +158,9 @@ std::string serviceUsage(const char* name, const ServiceHelp& help) {
        "  --dds-participant P    participant profile (default $PKM_DDS_PARTICIPANT, else\n"
        "                         pkm_participant)\n"
        "  --domain N             DDS domain id 0..232 (default $PKM_DDS_DOMAIN, else 0)\n"
+       "  --security DIR         DDS Security from a deploy/security/make-pki.sh directory\n"
+       "                         (default $PKM_SECURITY; none: unsecured, said at start-up)\n"
+       "  --identity NAME        the identity in it (default $PKM_IDENTITY, else the role)\n"
        "  --lockstep             lock-step simulation profiles for the cyclic topics\n"
        "  --cycles N             (sim gateway) stop after N cycles (0: until signalled)\n"
        "  --rt-priority N        SCHED_FIFO priority 1..99 with memory locked (0: normal)\n";

@@ -21,6 +21,8 @@ struct ServiceArgs {
   /// --discovery-server IP:PORT[;IP:PORT] (empty: $PKM_DISCOVERY_SERVER, else
   /// $ROS_DISCOVERY_SERVER, else multicast discovery)
   std::string discovery_servers;
+  std::string security;         ///< --security DIR (make-pki.sh; empty: $PKM_SECURITY, else off)
+  std::string identity;         ///< --identity NAME (empty: $PKM_IDENTITY, else the service's role)
   bool lockstep = false;        ///< --lockstep
   bool dds_statistics = false;  ///< --dds-statistics (also $PKM_DDS_STATISTICS=1)
   long long cycles = 0;         ///< --cycles N (sim gateway; 0: until signalled)
@@ -53,7 +55,13 @@ void installSignalHandlers();
 /// "<topic>_lockstep_<role>".
 std::string cyclicProfile(const std::string& topic, const std::string& role, bool lockstep);
 
+/// The participant options of service `name` ("pkm-sim-gateway"); its default DDS Security
+/// identity is its role ("gateway", "estimator", ...). Logs securityNotice() once.
 dds::ParticipantOptions participantOptions(const ServiceArgs& args, const std::string& name);
+
+/// The DDS Security identity of a service: "pkm-sim-gateway" and "pkm-drive-gateway" ->
+/// "gateway", "pkm-estimator" -> "estimator".
+std::string serviceIdentity(const std::string& name);
 
 /// What `--help` prints beside the common arguments.
 struct ServiceHelp {

@@ -21,6 +21,7 @@
 #include "launch_binaries.hpp"
 #include "launch_children.hpp"
 #include "launch_demo.hpp"
+#include "pkm/dds/security.hpp"
 
 namespace pkm::cli {
 
@@ -63,6 +64,10 @@ extern const char* const kLaunchHelp =
     "                     (server id = position, a second address is a backup) instead of\n"
     "                     multicast; passed to every service (default $PKM_DISCOVERY_SERVER,\n"
     "                     else $ROS_DISCOVERY_SERVER)\n"
+    "  --security DIR     DDS Security from a deploy/security/make-pki.sh directory (default\n"
+    "                     $PKM_SECURITY): every service takes part with its own identity\n"
+    "                     (gateway, estimator, ...), pkm's observer and the demo with\n"
+    "                     --identity NAME (default $PKM_IDENTITY, else operator)\n"
     "  --rt-priority N    SCHED_FIFO priority of the cyclic services (gateway, estimator,\n"
     "                     controller, emulator; the supervisor gets N-10), with memory locked;\n"
     "                     0 for normal scheduling. Default 80 in real-time mode, 0 with\n"
@@ -205,6 +210,7 @@ int runLaunch(const std::vector<std::string>& argv_in) {
   const int domain = ddsDomain(args);
   const std::string participant_profile = args.get("dds-participant", "");
   const std::string discovery_servers = ddsDiscoveryServers(args);
+  const std::string security = ddsSecurity(args);  // each service with its own identity
   std::string bin_dir = args.get("bin-dir", "");
   if (bin_dir.empty()) {
     if (const char* env = std::getenv("PKM_BIN_DIR"); env != nullptr) bin_dir = env;
@@ -235,6 +241,9 @@ int runLaunch(const std::vector<std::string>& argv_in) {
       if (!discovery_servers.empty()) {
         spec.args.insert(spec.args.end(), {"--discovery-server", discovery_servers});
       }
+      if (!security.empty()) {
+        spec.args.insert(spec.args.end(), {"--security", security, "--identity", s.name});
+      }
       if (args.has("lockstep")) spec.args.push_back("--lockstep");
       if (can && s.name == "gateway") spec.args.insert(spec.args.end(), {"--transport", transport});
     }
@@ -247,6 +256,15 @@ int runLaunch(const std::vector<std::string>& argv_in) {
     specs.push_back(std::move(spec));
   }
 
+  if (!security.empty()) {  // a bad file: one line and exit 1 before anything starts
+    dds::ParticipantOptions own;
+    own.security_dir = security;
+    own.identity = args.get("identity", "");
+    dds::checkSecurityFiles(dds::securityFiles(security, dds::resolveSecurity(own).identity));
+    for (const auto& spec : specs) {
+      if (spec.name != "emulator") dds::checkSecurityFiles(dds::securityFiles(security, spec.name));
+    }
+  }
   prebuildDdsTypes();  // before the observer's participant (dds_fastdds_workaround.hpp)
   ChildSet children;   // blocks the signals: before any thread exists
   for (const auto& spec : specs) {
@@ -270,6 +288,9 @@ int runLaunch(const std::vector<std::string>& argv_in) {
       po.name = "pkm-launch";
       po.discovery_servers = discovery_servers;
       po.discovery_role = dds::DiscoveryRole::kSuperClient;
+      po.security_dir = security;
+      po.identity = args.get("identity", "");
+      children.log(dds::securityNotice(po));
       dds::Participant participant(po);
       bool up = false;
       {

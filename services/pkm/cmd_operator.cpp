@@ -27,6 +27,8 @@ namespace pkm::cli {
   "                  tree's deploy/dds/pkm-profiles.xml)\n"                                   \
   "  --discovery-server IP:PORT[;IP:PORT]  Fast DDS Discovery Server(s) instead of\n"         \
   "                  multicast (default $PKM_DISCOVERY_SERVER, else $ROS_DISCOVERY_SERVER)\n" \
+  "  --security DIR  DDS Security (deploy/security/make-pki.sh; default $PKM_SECURITY) as\n"  \
+  "                  --identity NAME (default $PKM_IDENTITY, else operator)\n"                \
   "  --json          the resulting SupervisorState as JSON\n"
 
 extern const char* const kEnableHelp = PKM_OPERATOR_USAGE("enable")

@@ -41,8 +41,8 @@ extern const char* const kStatusHelp =
     "                  gateway,estimator,controller,supervisor)\n"
     "  --config FILE   mechanism YAML for the joint names (default $PKM_CONFIG, else the\n"
     "                  source tree's deploy/config/hkust-rig.yaml)\n"
-    "  --domain N, --dds-profiles FILE, --discovery-server IP:PORT[;IP:PORT]   as for\n"
-    "                  every service\n";
+    "  --domain N, --dds-profiles FILE, --discovery-server IP:PORT[;IP:PORT],\n"
+    "  --security DIR, --identity NAME   as for every service\n";
 
 namespace {
 

@@ -25,6 +25,8 @@ extern const char* const kTopicsHelp =
     "                  tree's deploy/dds/pkm-profiles.xml)\n"
     "  --discovery-server IP:PORT[;IP:PORT]  Fast DDS Discovery Server(s) instead of\n"
     "                  multicast (default $PKM_DISCOVERY_SERVER, else $ROS_DISCOVERY_SERVER)\n"
+    "  --security DIR  DDS Security (deploy/security/make-pki.sh; default $PKM_SECURITY) as\n"
+    "                  --identity NAME (default $PKM_IDENTITY, else operator)\n"
     "  --json          machine-readable output\n";
 
 extern const char* const kEchoHelp =
@@ -39,7 +41,8 @@ extern const char* const kEchoHelp =
     "  --count N     stop after N samples\n"
     "  --timeout S   fail (exit 1) if no sample has arrived after S seconds (default: wait)\n"
     "  --json        one JSON object per line and sample\n"
-    "  --domain N, --dds-profiles FILE, --discovery-server LIST   as for pkm topics\n";
+    "  --domain N, --dds-profiles FILE, --discovery-server LIST, --security DIR,\n"
+    "  --identity NAME   as for pkm topics\n";
 
 namespace {
 

@@ -2,8 +2,10 @@
 
 #include <cstdlib>
 #include <filesystem>
+#include <iostream>
 
 #include "dds_fastdds_workaround.hpp"
+#include "pkm/dds/security.hpp"
 
 namespace pkm::cli {
 
@@ -11,6 +13,8 @@ std::set<std::string> ddsValueOptions(std::set<std::string> more) {
   more.insert("domain");
   more.insert("dds-profiles");
   more.insert("discovery-server");
+  more.insert("security");
+  more.insert("identity");
   return more;
 }
 
@@ -61,7 +65,25 @@ dds::ParticipantOptions participantOptions(const Args& args, const std::string& 
   o.name = name;
   o.discovery_servers = ddsDiscoveryServers(args);
   o.discovery_role = dds::DiscoveryRole::kSuperClient;
+  o.security_dir = ddsSecurity(args);
+  o.identity = args.get("identity", "");
+  o.default_identity = "operator";
+  // Unsecured: said once per process, on stderr (stdout is the command's output). Secured, a
+  // bad file is the one line of a failure, so nothing is said before it.
+  static bool told = false;
+  if (!told && dds::resolveSecurity(o).dir.empty()) {
+    told = true;
+    std::cerr << "pkm: " << dds::securityNotice(o) << std::endl;
+  }
   return o;
+}
+
+std::string ddsSecurity(const Args& args) {
+  const std::string dir = args.has("security") ? args.get("security") : dds::defaultSecurityDir();
+  if (dir.empty()) return "";
+  std::error_code ec;
+  const auto abs = std::filesystem::absolute(dir, ec);
+  return ec ? dir : abs.string();
 }
 
 std::string configFile(const Args& args) {

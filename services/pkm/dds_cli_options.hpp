@@ -26,9 +26,13 @@ std::string ddsProfiles(const Args& args);
 /// (multicast discovery); a malformed list is a UsageError naming the option or variable.
 std::string ddsDiscoveryServers(const Args& args);
 
+/// --security DIR, else $PKM_SECURITY, else "" (unsecured), made absolute.
+std::string ddsSecurity(const Args& args);
+
 /// The participant options of a command (a Discovery Server SUPER_CLIENT when a server list
-/// is in force: the command line watches every endpoint) (and the Fast DDS workaround of
-/// dds_fastdds_workaround.hpp, so call it before creating the participant).
+/// is in force: the command line watches every endpoint; DDS Security from --security /
+/// --identity, default identity "operator"; says once on stderr whether security is on) (and the
+/// Fast DDS workaround of dds_fastdds_workaround.hpp, so call it before creating the participant).
 dds::ParticipantOptions participantOptions(const Args& args, const std::string& name);
 
 /// --config FILE, else $PKM_CONFIG, else deploy/config/hkust-rig.yaml of the source tree.

@@ -127,6 +127,7 @@ DiscoverySnapshot discover(const dds::ParticipantOptions& options,
   }
   qos.name(options.name);
   dds::applyDiscoveryServers(qos, options);
+  dds::applySecurity(qos, options);
   Listener listener;
   DomainParticipant* p =
       factory->create_participant(static_cast<DomainId_t>(options.domain), qos, &listener);

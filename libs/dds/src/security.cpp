@@ -144,18 +144,24 @@ std::string normalizeSubject(const std::string& s) {
   return out;
 }
 
-// The text of every <tag>...</tag> inside `xml` from `from` on (no nesting of that tag).
-std::vector<std::pair<std::size_t, std::string>> elements(const std::string& xml,
-                                                          const std::string& tag) {
-  std::vector<std::pair<std::size_t, std::string>> out;
-  const std::string open = "<" + tag + ">";
+// The text of every <tag ...>...</tag> inside `xml` (attributes skipped; no nesting of tag).
+std::vector<std::string> elements(const std::string& xml, const std::string& tag) {
+  std::vector<std::string> out;
+  const std::string open = "<" + tag;
   const std::string close = "</" + tag + ">";
   std::size_t pos = 0;
   while ((pos = xml.find(open, pos)) != std::string::npos) {
-    const std::size_t begin = pos + open.size();
-    const std::size_t end = xml.find(close, begin);
+    const std::size_t after = pos + open.size();
+    if (after >= xml.size() ||
+        (xml[after] != '>' && xml[after] != ' ' && xml[after] != '\t' && xml[after] != '\n')) {
+      pos = after;  // a longer tag name (<grants>)
+      continue;
+    }
+    const std::size_t begin = xml.find('>', after);
+    if (begin == std::string::npos) break;
+    const std::size_t end = xml.find(close, begin + 1);
     if (end == std::string::npos) break;
-    out.emplace_back(pos, xml.substr(begin, end - begin));
+    out.push_back(xml.substr(begin + 1, end - begin - 1));
     pos = end + close.size();
   }
   return out;
@@ -180,21 +186,20 @@ std::string utcNow() {
 void requireGrant(const std::string& permissions, const std::string& file,
                   const std::string& subject, const std::string& identity) {
   const std::string want = normalizeSubject(subject);
-  for (const auto& [pos, grant] : elements(permissions, "grant")) {
-    (void)pos;
+  for (const std::string& grant : elements(permissions, "grant")) {
     const auto names = elements(grant, "subject_name");
-    if (names.empty() || normalizeSubject(trim(names.front().second)) != want) continue;
+    if (names.empty() || normalizeSubject(trim(names.front())) != want) continue;
     const auto nb = elements(grant, "not_before");
     const auto na = elements(grant, "not_after");
     const std::string now = utcNow();
     // ISO 8601 UTC times compare as strings (the 19 characters YYYY-MM-DDTHH:MM:SS).
-    if (!nb.empty() && trim(nb.front().second).substr(0, 19) > now) {
+    if (!nb.empty() && trim(nb.front()).substr(0, 19) > now) {
       throw DdsError(file + ": the grant of '" + subject + "' is not yet valid (not_before " +
-                     trim(nb.front().second) + ")");
+                     trim(nb.front()) + ")");
     }
-    if (!na.empty() && trim(na.front().second).substr(0, 19) < now) {
+    if (!na.empty() && trim(na.front()).substr(0, 19) < now) {
       throw DdsError(file + ": the grant of '" + subject + "' expired (not_after " +
-                     trim(na.front().second) + ")");
+                     trim(na.front()) + ")");
     }
     return;
   }
