@@ -1,0 +1,19 @@
+# DDS Security over the real services, the pkm command line and real DDS, with a PKI made by
+# deploy/security/make-pki.sh in a temporary directory (openssl).
+add_executable(test_security test_security.cpp
+               ${PROJECT_SOURCE_DIR}/services/pkm/dds_fastdds_workaround.cpp
+               ${PROJECT_SOURCE_DIR}/services/pkm/dds_sanitizer_defaults.cpp)
+target_include_directories(test_security PRIVATE ${PROJECT_SOURCE_DIR}/tests/common
+                                                 ${PROJECT_SOURCE_DIR}/tests/stack_cli
+                                                 ${PROJECT_SOURCE_DIR}/services/pkm)
+target_link_libraries(test_security PRIVATE pkm::dds fastrtps nlohmann_json::nlohmann_json
+                                            GTest::gtest pkm_warnings)
+target_compile_definitions(test_security PRIVATE
+    PKM_EXE="$<TARGET_FILE:pkm>"
+    PKM_ESTIMATOR="$<TARGET_FILE:pkm-estimator>"
+    PKM_PROFILES="${PROJECT_SOURCE_DIR}/deploy/dds/pkm-profiles.xml"
+    PKM_RIG_CONFIG="${PROJECT_SOURCE_DIR}/deploy/config/hkust-rig.yaml"
+    PKM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(test_security pkm pkm-sim-gateway pkm-estimator pkm-controller pkm-supervisor)
+# Each stack test starts four services (twice for the demo comparison): one at a time.
+gtest_discover_tests(test_security PROPERTIES LABELS integration RUN_SERIAL TRUE TIMEOUT 400)

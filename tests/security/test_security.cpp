@@ -1,0 +1,340 @@
+// DDS Security over real processes and real DDS: a PKI made fresh by
+// deploy/security/make-pki.sh in a temporary directory; the secured lock-step stack tracks
+// the demo circle as the unsecured one does; participants without credentials see no pkm
+// endpoint and change nothing; the permissions hold (the estimator cannot command the drives,
+// the monitor reads but cannot enable, an operator can); and bad credentials (another CA,
+// expired, not yet valid, tampered or foreign-signed documents, no grant, missing files) are
+// refused with exit 1 and one line naming the file, before Fast DDS sees them.
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <sstream>
+#include <thread>
+
+#include <nlohmann/json.hpp>
+
+#include "pkm/dds/endpoint.hpp"
+#include "pkm/dds/security.hpp"
+#include "run_command.hpp"
+#include "stack_test_util.hpp"
+
+namespace pkm {
+namespace {
+
+namespace fs = std::filesystem;
+using namespace std::chrono_literals;
+using nlohmann::json;
+
+const std::string kPkm = PKM_EXE;
+const std::string kScript = std::string(PKM_SOURCE_DIR) + "/deploy/security/make-pki.sh";
+constexpr auto kSafety = 120s;  // a hung step fails instead of hanging; never a timing check
+
+std::string lines(const std::string& s) {
+  return std::to_string(std::count(s.begin(), s.end(), '\n'));
+}
+
+// One PKI for the whole suite, plus a second one (another CA) and hand-made bad identities.
+class Pki : public ::testing::Environment {
+ public:
+  static fs::path& root() {
+    static fs::path r;
+    return r;
+  }
+  static fs::path dir() { return root() / "pki"; }
+  static fs::path other() { return root() / "other"; }
+
+  void SetUp() override {
+    root() = fs::temp_directory_path() / ("pkm-security-test-" + std::to_string(getpid()));
+    fs::remove_all(root());
+    fs::create_directories(root());
+    run(kScript + " " + dir().string());
+    run(kScript + " " + other().string());
+    // A certificate of another CA under a name of this PKI's directory.
+    fs::create_directories(dir() / "identities" / "foreign");
+    fs::copy_file(other() / "identities" / "operator" / "cert.pem",
+                  dir() / "identities" / "foreign" / "cert.pem");
+    fs::copy_file(other() / "identities" / "operator" / "key.pem",
+                  dir() / "identities" / "foreign" / "key.pem");
+    // Expired, not yet valid (openssl ca sets both dates), and valid but without a grant.
+    caSigned("expired", "20200101000000Z", "20200201000000Z");
+    caSigned("future", "20991201000000Z", "21000101000000Z");
+    caSigned("nogrant", "", "");
+  }
+  void TearDown() override { fs::remove_all(root()); }
+
+  static void run(const std::string& cmd) {
+    const auto r = test::runCommand(cmd);
+    ASSERT_EQ(r.exit_code, 0) << cmd << "\n" << r.out << r.err;
+  }
+
+  // An identity NAME signed by this PKI's identity CA with openssl ca (explicit dates).
+  static void caSigned(const std::string& name, const std::string& start, const std::string& end) {
+    const fs::path d = dir() / "identities" / name;
+    const fs::path ca = root() / ("ca-" + name);
+    fs::create_directories(d);
+    fs::create_directories(ca);
+    std::ofstream(ca / "index.txt").close();
+    std::ofstream(ca / "serial") << "1000\n";
+    std::ofstream(ca / "ca.cnf")
+        << "[ca]\ndefault_ca=c\n[c]\ndatabase=" << (ca / "index.txt").string()
+        << "\nserial=" << (ca / "serial").string() << "\nnew_certs_dir=" << ca.string()
+        << "\ndefault_md=sha256\npolicy=p\ndefault_days=365\npreserve=yes\n"
+           "[p]\ncommonName=supplied\norganizationName=optional\n";
+    const std::string key = (d / "key.pem").string();
+    run("openssl genpkey -algorithm EC -pkeyopt ec_paramgen_curve:P-256 -out " + key);
+    run("openssl req -new -key " + key + " -subj /O=pkm/CN=" + name + " -out " +
+        (ca / "req.csr").string());
+    std::string dates;
+    if (!start.empty()) dates = " -startdate " + start + " -enddate " + end;
+    run("openssl ca -batch -notext -config " + (ca / "ca.cnf").string() + " -cert " +
+        (dir() / "identity_ca.pem").string() + " -keyfile " +
+        (dir() / "ca-private" / "identity_ca.key").string() + dates + " -in " +
+        (ca / "req.csr").string() + " -out " + (d / "cert.pem").string());
+  }
+};
+
+// A PKI directory like dir() with one of its documents replaced.
+fs::path variant(const std::string& name, const std::function<void(const fs::path&)>& edit) {
+  const fs::path v = Pki::root() / name;
+  fs::remove_all(v);
+  fs::copy(Pki::dir(), v, fs::copy_options::recursive);
+  edit(v);
+  return v;
+}
+
+std::string domainArg() {
+  return " --domain " + std::to_string(test::testDomain());
+}
+
+// A command line that creates a participant with `security` and identity `who` (the first
+// thing it does) and would otherwise wait a little; its exit code and stderr.
+test::CommandResult secured(const std::string& dir, const std::string& who,
+                            const std::string& verb = "enable --timeout 1") {
+  return test::runCommand(kPkm + " " + verb + domainArg() + " --dds-profiles " + PKM_PROFILES +
+                          " --security " + dir + " --identity " + who);
+}
+
+void expectRefused(const test::CommandResult& r, const std::string& file,
+                   const std::string& reason) {
+  EXPECT_EQ(r.exit_code, 1) << r.err;
+  EXPECT_NE(r.err.find(file), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find(reason), std::string::npos) << r.err;
+  EXPECT_EQ(lines(r.err), "1") << r.err;
+}
+
+TEST(SecurityFiles, BadCredentialsAreOneLineAndExitOne) {
+  const std::string dir = Pki::dir().string();
+  const std::string ids = dir + "/identities/";
+  expectRefused(secured(dir, "foreign"), ids + "foreign/cert.pem", "not signed by the identity CA");
+  expectRefused(secured(dir, "expired"), ids + "expired/cert.pem", "certificate expired");
+  expectRefused(secured(dir, "future"), ids + "future/cert.pem", "certificate not yet valid");
+  expectRefused(secured(dir, "nogrant"), dir + "/permissions.p7s", "no grant for subject");
+  EXPECT_NE(secured(dir, "nogrant").err.find("CN=nogrant"), std::string::npos);
+  expectRefused(secured(dir, "nobody"), ids + "nobody", "no identity 'nobody'");
+  expectRefused(secured("/nonexistent-pkm-pki", "operator"), "/nonexistent-pkm-pki",
+                "DDS Security directory not found");
+  // The permissions document edited after signing (a topic granted to the monitor).
+  const fs::path tampered = variant("tampered", [](const fs::path& v) {
+    std::ifstream in(v / "permissions.p7s");
+    std::stringstream ss;
+    ss << in.rdbuf();
+    std::string s = ss.str();
+    const auto at = s.find("<topic>pkm/operator_command</topic>");
+    ASSERT_NE(at, std::string::npos);
+    s.replace(at, 35, "<topic>pkm/drive_command</topic>   ");
+    std::ofstream(v / "permissions.p7s") << s;
+  });
+  expectRefused(secured(tampered.string(), "operator"), tampered.string() + "/permissions.p7s",
+                "S/MIME signature does not verify against the permissions CA");
+  // A governance signed by another permissions CA.
+  const fs::path foreign_gov = variant("foreign-governance", [](const fs::path& v) {
+    fs::copy_file(Pki::other() / "governance.p7s", v / "governance.p7s",
+                  fs::copy_options::overwrite_existing);
+  });
+  expectRefused(secured(foreign_gov.string(), "operator"), foreign_gov.string() + "/governance.p7s",
+                "S/MIME signature does not verify");
+  const fs::path no_perm =
+      variant("no-permissions", [](const fs::path& v) { fs::remove(v / "permissions.p7s"); });
+  expectRefused(secured(no_perm.string(), "operator"), no_perm.string() + "/permissions.p7s",
+                "not found");
+  // The same check in a service: exit 1, the one line on stderr.
+  const auto svc = test::runCommand(std::string(PKM_ESTIMATOR) + " --config " + PKM_RIG_CONFIG +
+                                    " --dds-profiles " + PKM_PROFILES + domainArg() +
+                                    " --security " + dir + " --identity expired");
+  expectRefused(svc, ids + "expired/cert.pem", "certificate expired");
+  // And pkm launch refuses before starting anything.
+  const auto launch = test::runCommand(kPkm + " launch sim --lockstep" + domainArg() +
+                                       " --security " + tampered.string());
+  EXPECT_EQ(launch.exit_code, 1) << launch.out << launch.err;
+  EXPECT_NE(launch.err.find("permissions.p7s: S/MIME signature does not verify"), std::string::npos)
+      << launch.err;
+  EXPECT_EQ(launch.out.find("(pid "), std::string::npos) << "no service started: " << launch.out;
+}
+
+// The demo circle in lock-step through pkm launch; its report.
+json demo(const std::vector<std::string>& extra, const std::string& name) {
+  const fs::path out = Pki::root() / name;
+  std::vector<std::string> argv = {kPkm,
+                                   "launch",
+                                   "sim",
+                                   "--lockstep",
+                                   "--demo",
+                                   "--out",
+                                   out.string(),
+                                   "--domain",
+                                   std::to_string(test::testDomain()),
+                                   "--dds-profiles",
+                                   PKM_PROFILES,
+                                   "--config",
+                                   PKM_RIG_CONFIG};
+  argv.insert(argv.end(), extra.begin(), extra.end());
+  test::Child launch(argv);
+  const int status = launch.wait(kSafety);
+  EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << launch.out() << launch.err();
+  std::ifstream in(out / "report.json");
+  if (!in) return json();
+  return json::parse(in);
+}
+
+TEST(SecuredStack, DemoCircleTracksAsUnsecured) {
+  const json plain = demo({}, "demo-plain");
+  const json secure = demo({"--security", Pki::dir().string()}, "demo-secure");
+  ASSERT_TRUE(plain.is_object() && secure.is_object());
+  EXPECT_TRUE(secure["passed"].get<bool>()) << secure.dump(2);
+  const double a = plain["tracking"]["rms_error_m"].get<double>();
+  const double b = secure["tracking"]["rms_error_m"].get<double>();
+  RecordProperty("rms_unsecured_m", std::to_string(a));
+  RecordProperty("rms_secured_m", std::to_string(b));
+  std::printf("demo circle RMS error: unsecured %.4g m, secured %.4g m\n", a, b);
+  EXPECT_GT(b, 0.0);
+  // Lock-step: every cycle has its command either way (a lost or late sample would show as
+  // a larger error); security changes the transport only.
+  EXPECT_LT(b, 1.5 * a) << "secured " << b << " m vs unsecured " << a << " m";
+}
+
+// A secured participant of this test with identity `who`.
+dds::ParticipantOptions as(const std::string& who) {
+  dds::ParticipantOptions o = test::testParticipant("pkm-security-test-" + who);
+  o.security_dir = Pki::dir().string();
+  o.identity = who;
+  return o;
+}
+
+template <class T>
+bool waitSample(
+    dds::Reader<T>& r, T* out, std::chrono::milliseconds timeout,
+    const std::function<bool(const T&)>& pred = [](const T&) { return true; }) {
+  const auto until = std::chrono::steady_clock::now() + timeout;
+  while (std::chrono::steady_clock::now() < until) {
+    r.wait(50ms);
+    T s;
+    while (r.take(s)) {
+      if (pred(s)) {
+        *out = s;
+        return true;
+      }
+    }
+  }
+  return false;
+}
+
+TEST(SecuredStack, NoCredentialsNoWrongPermissions) {
+  test::Child launch({kPkm, "launch", "sim", "--lockstep", "--domain",
+                      std::to_string(test::testDomain()), "--dds-profiles", PKM_PROFILES,
+                      "--config", PKM_RIG_CONFIG, "--security", Pki::dir().string()});
+  ASSERT_TRUE(launch.readUntil("stack up", kSafety)) << launch.out() << launch.err();
+
+  // The monitor reads everything: ee_state, the supervisor's mode, the gateway's counters.
+  dds::Participant monitor(as("monitor"));
+  dds::Reader<msg::EndEffectorState> ee(monitor, dds::kEeStateTopic, "monitor_reader");
+  dds::Reader<msg::SupervisorState> sup(monitor, dds::kSupervisorStateTopic,
+                                        "supervisor_state_reader");
+  dds::Reader<msg::DriveStatus> drives(monitor, dds::kDriveStatusTopic, "drive_status_reader");
+  msg::EndEffectorState e;
+  ASSERT_TRUE(waitSample(ee, &e, 30s)) << "the monitor identity reads ee_state";
+  msg::SupervisorState before;
+  ASSERT_TRUE(waitSample(sup, &before, 30s));
+  msg::DriveStatus status_before;
+  ASSERT_TRUE(waitSample(drives, &status_before, 30s));
+
+  // No credentials: pkm enable finds no supervisor; a plain participant sees no pkm endpoint;
+  // a raw drive_command / operator_command writer matches no reader.
+  const auto rogue_enable = test::runCommand(kPkm + " enable --timeout 3" + domainArg() +
+                                             " --dds-profiles " + PKM_PROFILES);
+  EXPECT_EQ(rogue_enable.exit_code, 1) << rogue_enable.out << rogue_enable.err;
+  EXPECT_NE(rogue_enable.err.find("DDS Security off"), std::string::npos) << rogue_enable.err;
+  const auto live = test::runCommand(kPkm + " topics --live --duration 3 --json" + domainArg() +
+                                     " --dds-profiles " + PKM_PROFILES);
+  ASSERT_EQ(live.exit_code, 0) << live.err;
+  for (const auto& ep : json::parse(live.out)["endpoints"]) {
+    EXPECT_NE(ep["topic"].get<std::string>().rfind("pkm/", 0), 0u) << ep.dump();
+  }
+  {
+    dds::Participant plain(test::testParticipant("pkm-security-rogue"));
+    dds::Writer<msg::DriveCommand> cmd(plain, dds::kDriveCommandTopic,
+                                       "drive_command_lockstep_writer");
+    dds::Writer<msg::OperatorCommand> op(plain, dds::kOperatorCommandTopic,
+                                         "operator_command_writer");
+    msg::OperatorCommand enable;
+    enable.sequence_number(1);
+    enable.action(msg::OPERATOR_ENABLE);
+    msg::DriveCommand c;
+    c.joint({0, 1, 2});
+    c.torque({50.0, 50.0, 50.0});
+    // Discovery would match within a fraction of a second unsecured; give it 3 s.
+    EXPECT_FALSE(cmd.waitForReaders(1, 3s)) << "a raw drive_command writer matched a reader";
+    EXPECT_FALSE(op.waitForReaders(1, 100ms));
+    for (int i = 0; i < 20; ++i) {
+      c.stamp().cycle(status_before.cycle() + static_cast<unsigned>(i));
+      cmd.write(c);
+      op.write(enable);
+    }
+  }
+  // The wrong identity: the estimator may not write drive_command (the error names it).
+  {
+    dds::Participant estimator(as("estimator"));
+    try {
+      dds::Writer<msg::DriveCommand> w(estimator, dds::kDriveCommandTopic,
+                                       "drive_command_lockstep_writer");
+      ADD_FAILURE() << "the estimator identity created a drive_command writer";
+    } catch (const dds::DdsError& err) {
+      EXPECT_NE(std::string(err.what()).find("pkm/drive_command"), std::string::npos) << err.what();
+      EXPECT_NE(std::string(err.what()).find("'estimator'"), std::string::npos) << err.what();
+    }
+  }
+  // The monitor cannot enable (no operator_command writer for it); exit 1 naming the topic.
+  const auto monitor_enable = secured(Pki::dir().string(), "monitor", "enable --timeout 3");
+  EXPECT_EQ(monitor_enable.exit_code, 1) << monitor_enable.err;
+  EXPECT_NE(monitor_enable.err.find("pkm/operator_command"), std::string::npos)
+      << monitor_enable.err;
+
+  // Nothing changed: the supervisor's mode and the gateway's counters and drive states.
+  msg::SupervisorState after;
+  ASSERT_TRUE(waitSample(sup, &after, 10s));
+  EXPECT_EQ(after.mode(), before.mode());
+  msg::DriveStatus status_after;  // drive_status comes on change and at 10 Hz
+  ASSERT_TRUE(waitSample(drives, &status_after, 10s));
+  EXPECT_EQ(status_after.rejected_commands(), status_before.rejected_commands());
+  EXPECT_EQ(status_after.watchdog_trips(), status_before.watchdog_trips());
+  EXPECT_EQ(status_after.state(), status_before.state());
+
+  // An operator can.
+  const auto op_enable = secured(Pki::dir().string(), "operator", "enable --timeout 10 --json");
+  EXPECT_EQ(op_enable.exit_code, 0) << op_enable.out << op_enable.err;
+  kill(launch.pid(), SIGINT);
+  const int st = launch.wait(kSafety);
+  EXPECT_TRUE(WIFEXITED(st) && WEXITSTATUS(st) == 0) << launch.out() << launch.err();
+}
+
+}  // namespace
+}  // namespace pkm
+
+int main(int argc, char** argv) {
+  ::testing::InitGoogleTest(&argc, argv);
+  ::testing::AddGlobalTestEnvironment(new pkm::Pki);
+  return RUN_ALL_TESTS();
+}
