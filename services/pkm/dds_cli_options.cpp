@@ -1,5 +1,7 @@
 #include "dds_cli_options.hpp"
 
+#include <unistd.h>
+
 #include <cstdlib>
 #include <filesystem>
 #include <iostream>
@@ -68,10 +70,11 @@ dds::ParticipantOptions participantOptions(const Args& args, const std::string& 
   o.security_dir = ddsSecurity(args);
   o.identity = args.get("identity", "");
   o.default_identity = "operator";
-  // Unsecured: said once per process, on stderr (stdout is the command's output). Secured, a
-  // bad file is the one line of a failure, so nothing is said before it.
+  // Unsecured: said once per process, on stderr (stdout is the command's output), when stderr
+  // is a terminal: a script's error stays the one line it reads. Secured, a bad file is the
+  // one line of a failure, so nothing is said before it.
   static bool told = false;
-  if (!told && dds::resolveSecurity(o).dir.empty()) {
+  if (!told && dds::resolveSecurity(o).dir.empty() && isatty(STDERR_FILENO) == 1) {
     told = true;
     std::cerr << "pkm: " << dds::securityNotice(o) << std::endl;
   }

@@ -195,6 +195,12 @@ json demo(const std::vector<std::string>& extra, const std::string& name) {
   test::Child launch(argv);
   const int status = launch.wait(kSafety);
   EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << launch.out() << launch.err();
+  // Each process says once at start-up whether it is secured: pkm launch and four services.
+  const std::string said = extra.empty() ? "DDS Security off" : "DDS Security on";
+  const std::string& o = launch.out();
+  int n = 0;
+  for (auto at = o.find(said); at != std::string::npos; at = o.find(said, at + 1)) ++n;
+  EXPECT_EQ(n, 5) << o;
   std::ifstream in(out / "report.json");
   if (!in) return json();
   return json::parse(in);
@@ -266,7 +272,6 @@ TEST(SecuredStack, NoCredentialsNoWrongPermissions) {
   const auto rogue_enable = test::runCommand(kPkm + " enable --timeout 3" + domainArg() +
                                              " --dds-profiles " + PKM_PROFILES);
   EXPECT_EQ(rogue_enable.exit_code, 1) << rogue_enable.out << rogue_enable.err;
-  EXPECT_NE(rogue_enable.err.find("DDS Security off"), std::string::npos) << rogue_enable.err;
   const auto live = test::runCommand(kPkm + " topics --live --duration 3 --json" + domainArg() +
                                      " --dds-profiles " + PKM_PROFILES);
   ASSERT_EQ(live.exit_code, 0) << live.err;
