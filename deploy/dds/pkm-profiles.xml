@@ -290,5 +290,29 @@
         <durability><kind>VOLATILE</kind></durability>
       </qos>
     </data_reader>
+    <!-- Fast DDS statistics DataWriters (option dds-statistics, PKM_DDS_STATISTICS=1): Fast DDS
+         takes this profile by its name for every _fastdds_statistics_* writer. Its own default
+         is pull mode (data only on a monitor's request after a heartbeat) with keep-last 10 per
+         instance, and every writer -> reader pair is an instance: at 1 kHz a latency sample
+         lives 10 ms, less than a heartbeat -> ACKNACK -> DATA round trip (5 + 5 ms response
+         delays and the load), so the 1 kHz topics' latencies reached a monitor in some runs
+         only (15 of 18 here). Keep-last 100 (100 ms at 1 kHz) and a heartbeat a second; still
+         pull mode, so that a monitor receives at most 100 samples per pair and heartbeat, and
+         a stack without a monitor sends nothing. No data-sharing (see the transports). -->
+    <data_writer profile_name="GENERIC_STATISTICS_PROFILE">
+      <topic><historyQos><kind>KEEP_LAST</kind><depth>100</depth></historyQos></topic>
+      <qos>
+        <data_sharing><kind>OFF</kind></data_sharing>
+        <reliability><kind>RELIABLE</kind></reliability>
+        <durability><kind>TRANSIENT_LOCAL</kind></durability>
+        <publishMode><kind>ASYNCHRONOUS</kind></publishMode>
+      </qos>
+      <times><heartbeatPeriod><sec>1</sec></heartbeatPeriod></times>
+      <propertiesPolicy>
+        <properties>
+          <property><name>fastdds.push_mode</name><value>false</value></property>
+        </properties>
+      </propertiesPolicy>
+    </data_writer>
   </profiles>
 </dds>

@@ -52,22 +52,6 @@ add_custom_command(
   COMMENT "fastddsgen: headers of Fast DDS's statistics types"
   VERBATIM)
 add_custom_target(pkm_statistics_headers DEPENDS ${PKM_STATISTICS_OUT}/typesPubSubTypes.h)
-# Fast DDS 2.9 reports history-to-history latency on reliable readers only: the statistics test
-# runs the stack on a copy of the profiles whose lock-step drive_command is reliable.
-file(READ ${PROJECT_SOURCE_DIR}/deploy/dds/pkm-profiles.xml PKM_PROFILES_XML)
-foreach(role writer reader)
-  string(FIND "${PKM_PROFILES_XML}" "profile_name=\"drive_command_lockstep_${role}\"" begin)
-  string(SUBSTRING "${PKM_PROFILES_XML}" 0 ${begin} head)
-  string(SUBSTRING "${PKM_PROFILES_XML}" ${begin} -1 tail)
-  string(FIND "${tail}" "</data_${role}>" end)
-  string(SUBSTRING "${tail}" 0 ${end} block)
-  string(SUBSTRING "${tail}" ${end} -1 rest)
-  string(REPLACE "<kind>BEST_EFFORT</kind>" "<kind>RELIABLE</kind>" block "${block}")
-  set(PKM_PROFILES_XML "${head}${block}${rest}")
-endforeach()
-file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/pkm-profiles-reliable-drive-command.xml "${PKM_PROFILES_XML}")
-set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS
-             ${PROJECT_SOURCE_DIR}/deploy/dds/pkm-profiles.xml)
 add_executable(test_dds_statistics test_dds_statistics.cpp)
 add_dependencies(test_dds_statistics pkm_statistics_headers pkm-sim-gateway pkm-estimator
                  pkm-controller pkm-supervisor)
@@ -78,12 +62,9 @@ target_link_libraries(test_dds_statistics PRIVATE pkm::dds fastrtps fastcdr GTes
                                                   pkm_warnings)
 target_compile_definitions(test_dds_statistics PRIVATE
     PKM_RIG_CONFIG="${PROJECT_SOURCE_DIR}/deploy/config/hkust-rig.yaml"
-    PKM_PROFILES="${CMAKE_CURRENT_BINARY_DIR}/pkm-profiles-reliable-drive-command.xml"
+    PKM_PROFILES="${PROJECT_SOURCE_DIR}/deploy/dds/pkm-profiles.xml"
     PKM_SIM_GATEWAY="$<TARGET_FILE:pkm-sim-gateway>"
     PKM_ESTIMATOR="$<TARGET_FILE:pkm-estimator>"
     PKM_CONTROLLER="$<TARGET_FILE:pkm-controller>"
     PKM_SUPERVISOR="$<TARGET_FILE:pkm-supervisor>")
-# Not registered yet (issue 13): it passes in some runs and finds no drive_command latency in
-# 60 s in others (seen 3 of 5 under ctest, 0 of 2 run directly). Built so that it can be run
-# and fixed: build/tests/interop/test_dds_statistics
-# gtest_discover_tests(test_dds_statistics PROPERTIES LABELS integration RUN_SERIAL TRUE TIMEOUT 300)
+gtest_discover_tests(test_dds_statistics PROPERTIES LABELS integration RUN_SERIAL TRUE TIMEOUT 300)

@@ -1,10 +1,12 @@
 // Fast DDS statistics of the running stack (issue 13): with --dds-statistics every service
 // publishes the _fastdds_statistics_* topics that Fast DDS Monitor reads. This test reads them
 // as such a tool does, with Fast DDS's statistics types, and finds the history-to-history
-// latency of pkm/drive_command (controller's writer -> gateway's reader).
-// Fast DDS 2.9 reports history latency on reliable readers only (measured: none on the
-// best-effort cyclic topics), so the stack here runs on a copy of the profiles whose lock-step
-// drive_command is reliable (CMakeLists.txt; DESIGN allows reliable lock-step profiles).
+// latency of pkm/drive_command (the controller's writer -> the gateway's or the supervisor's
+// reader), in lock-step and in real time, on the shipped profiles (best-effort drive_command;
+// Fast DDS reports history latency on best-effort readers too). The statistics writers take
+// deploy/dds/pkm-profiles.xml's GENERIC_STATISTICS_PROFILE; with Fast DDS's own default
+// (pull mode, keep-last 10 per writer -> reader pair) a 1 kHz pair's samples were gone before
+// a monitor's request reached them, and this test failed in 3 of 18 runs (60 s without one).
 
 #include <gtest/gtest.h>
 
@@ -14,6 +16,7 @@
 #include <map>
 #include <mutex>
 #include <set>
+#include <vector>
 
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
@@ -85,8 +88,15 @@ class Discovered : public fdds::DomainParticipantListener {
   std::map<std::string, std::string> participant_name, writer_topic, reader_topic;
 };
 
-TEST(StackStatistics, DdsStatisticsReportsTheDriveCommandHistoryLatency) {
-  Stack stack;
+struct Sample {
+  std::string writer, reader;  // GUIDs
+  float latency_ns;
+};
+
+class StackStatistics : public ::testing::TestWithParam<bool> {};  // lock-step?
+
+TEST_P(StackStatistics, ReportsTheDriveCommandHistoryLatency) {
+  Stack stack(PKM_RIG_CONFIG, GetParam());
   stack.setCommonArgs({"--dds-statistics"});
   stack.startAll();
   ASSERT_TRUE(stack.waitMode(msg::MODE_READY, 30s)) << stack.logs();
@@ -107,10 +117,13 @@ TEST(StackStatistics, DdsStatisticsReportsTheDriveCommandHistoryLatency) {
   fdds::DataReader* reader = sub->create_datareader(topic, st::dds::STATISTICS_DATAREADER_QOS);
   ASSERT_NE(reader, nullptr);
 
-  // Wait (bounded) for a latency sample of the drive_command writer -> reader pair.
+  // Wait (bounded) for a latency sample of the drive_command writer -> reader pair. A sample
+  // may come before discovery has told this participant its endpoints: it is kept and looked
+  // at again on every round, until the deadline.
   bool found = false;
   float latency = 0;
   std::set<std::string> reporting;  // participants whose latency samples arrived
+  std::vector<Sample> pending;      // samples whose endpoints are not discovered yet
   const auto until = std::chrono::steady_clock::now() + 60s;
   st::WriterReaderData d;
   fdds::SampleInfo info;
@@ -118,16 +131,24 @@ TEST(StackStatistics, DdsStatisticsReportsTheDriveCommandHistoryLatency) {
     reader->wait_for_unread_message(eprosima::fastrtps::Duration_t(0, 100000000));
     while (reader->take_next_sample(&d, &info) ==
            eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK) {
-      if (!info.valid_data) continue;
-      std::lock_guard<std::mutex> lock(discovered.mutex);
-      reporting.insert(guidText(d.reader_guid()).substr(0, 24));
-      const auto w = discovered.writer_topic.find(guidText(d.writer_guid()));
-      const auto r = discovered.reader_topic.find(guidText(d.reader_guid()));
-      if (w != discovered.writer_topic.end() && r != discovered.reader_topic.end() &&
-          w->second == "pkm/drive_command" && r->second == "pkm/drive_command") {
-        found = true;
-        latency = d.data();
+      if (info.valid_data) {
+        pending.push_back({guidText(d.writer_guid()), guidText(d.reader_guid()), d.data()});
       }
+    }
+    std::lock_guard<std::mutex> lock(discovered.mutex);
+    for (auto it = pending.begin(); it != pending.end() && !found;) {
+      reporting.insert(it->reader.substr(0, 24));
+      const auto w = discovered.writer_topic.find(it->writer);
+      const auto r = discovered.reader_topic.find(it->reader);
+      if (w == discovered.writer_topic.end() || r == discovered.reader_topic.end()) {
+        ++it;  // not discovered yet
+        continue;
+      }
+      if (w->second == "pkm/drive_command" && r->second == "pkm/drive_command") {
+        found = true;
+        latency = it->latency_ns;
+      }
+      it = pending.erase(it);
     }
   }
   std::string names;
@@ -145,9 +166,16 @@ TEST(StackStatistics, DdsStatisticsReportsTheDriveCommandHistoryLatency) {
                      << stack.logs();
   EXPECT_TRUE(std::isfinite(latency));
   EXPECT_GT(latency, 0.0f);
-  std::printf("statistics: pkm/drive_command history-to-history latency %.0f ns; reporting:%s\n",
-              static_cast<double>(latency), names.c_str());
+  std::printf(
+      "statistics (%s): pkm/drive_command history-to-history latency %.0f ns; "
+      "reporting:%s\n",
+      GetParam() ? "lock-step" : "real time", static_cast<double>(latency), names.c_str());
 }
+
+INSTANTIATE_TEST_SUITE_P(Modes, StackStatistics, ::testing::Values(true, false),
+                         [](const ::testing::TestParamInfo<bool>& i) {
+                           return std::string(i.param ? "LockStep" : "RealTime");
+                         });
 
 }  // namespace
 }  // namespace pkm::test
