@@ -14,6 +14,9 @@
 //                    [--discovery-server IP:PORT[;IP:PORT]]   (every participant of every
 //                    part discovers through that running `fastdds discovery`;
 //                    $PKM_DISCOVERY_SERVER too)
+//                    [--dds-statistics]   (Fast DDS statistics writers in every service and
+//                    the harness; $PKM_DDS_STATISTICS=1 too)
+//                    [--ros2-names]       (ROS 2 topic and type names; $PKM_ROS2_NAMES=1 too)
 
 #include <sched.h>
 #include <sys/wait.h>
@@ -247,6 +250,7 @@ double runLockstep(double seconds, int rt_priority) {
 constexpr const char* kUsage =
     "usage: bench_stack [--seconds S] [--pings N] [--rt-priority P] [--only loop|lockstep]\n"
     "                   [--dds-participant PROFILE] [--discovery-server IP:PORT[;IP:PORT]]\n"
+    "                   [--dds-statistics] [--ros2-names]\n"
     "Whole-stack benchmarks (starts the real service processes; about three minutes with the\n"
     "defaults): raw Fast DDS ping-pong, the stack's loop latency at 1 kHz in real-time mode,\n"
     "the machine's wake-up lateness, each with normal scheduling and with SCHED_FIFO; then\n"
@@ -259,6 +263,10 @@ constexpr const char* kUsage =
     "                         $PKM_DDS_PARTICIPANT)\n"
     "  --discovery-server L   IP:PORT[;IP:PORT]: every part discovers through that running\n"
     "                         Fast DDS Discovery Server (default $PKM_DISCOVERY_SERVER)\n"
+    "  --dds-statistics       Fast DDS statistics writers in every participant (default\n"
+    "                         $PKM_DDS_STATISTICS=1)\n"
+    "  --ros2-names           ROS 2 topic and type names, rt/pkm/... (default\n"
+    "                         $PKM_ROS2_NAMES=1)\n"
     "  -h, --help             this help\n";
 
 // A usage error: one line on stderr, exit code 2.
@@ -287,6 +295,11 @@ int main(int argc, char** argv) {
   }
   for (int i = 1; i < argc; ++i) {
     const std::string arg = argv[i];
+    // Switches: the harness and every service it starts read them from the environment.
+    if (arg == "--dds-statistics" || arg == "--ros2-names") {
+      setenv(arg == "--dds-statistics" ? "PKM_DDS_STATISTICS" : "PKM_ROS2_NAMES", "1", 1);
+      continue;
+    }
     const bool known = arg == "--seconds" || arg == "--pings" || arg == "--rt-priority" ||
                        arg == "--only" || arg == "--dds-participant" || arg == "--discovery-server";
     if (!known) return usageError("unknown option '" + arg + "'");
@@ -328,6 +341,10 @@ int main(int argc, char** argv) {
   const std::string in_force = dds::defaultDiscoveryServers(&source);
   std::printf("discovery: %s\n",
               in_force.empty() ? "multicast (the profile's)" : (source + "=" + in_force).c_str());
+  for (const char* v : {"PKM_DDS_STATISTICS", "PKM_ROS2_NAMES"}) {
+    const char* e = std::getenv(v);
+    std::printf("%s: %s\n", v, e != nullptr && std::strcmp(e, "1") == 0 ? "on" : "off");
+  }
 
   for (const int prio : {0, rt}) {
     if (only == "lockstep") break;

@@ -71,6 +71,8 @@ ServiceArgs parseServiceArgs(int argc, char** argv, const std::set<std::string>&
       a.lockstep = true;
     } else if (arg == "--dds-statistics") {
       a.dds_statistics = true;
+    } else if (arg == "--ros2-names") {
+      a.ros2_names = true;
     } else if (arg == "--cycles") {
       a.cycles = integer(0, std::numeric_limits<long long>::max(), "a non-negative integer");
     } else if (arg == "--rt-priority") {
@@ -96,6 +98,7 @@ dds::ParticipantOptions participantOptions(const ServiceArgs& args, const std::s
   o.domain = args.domain;
   o.name = name;
   o.statistics = args.dds_statistics;
+  o.ros2_names = args.ros2_names;
   o.discovery_servers = args.discovery_servers;
   o.discovery_role = dds::DiscoveryRole::kClient;
   return o;
@@ -136,6 +139,12 @@ std::string serviceUsage(const char* name, const ServiceHelp& help) {
        "  --dds-participant P    participant profile (default $PKM_DDS_PARTICIPANT, else\n"
        "                         pkm_participant)\n"
        "  --domain N             DDS domain id 0..232 (default $PKM_DDS_DOMAIN, else 0)\n"
+       "  --discovery-server IP:PORT[;IP:PORT]  Fast DDS Discovery Server(s) instead of\n"
+       "                         multicast (default $PKM_DISCOVERY_SERVER, else\n"
+       "                         $ROS_DISCOVERY_SERVER)\n"
+       "  --dds-statistics       Fast DDS statistics writers (also $PKM_DDS_STATISTICS=1)\n"
+       "  --ros2-names           ROS 2 names: topics rt/pkm/..., types pkm::msg::dds_::X_\n"
+       "                         (also $PKM_ROS2_NAMES=1)\n"
        "  --lockstep             lock-step simulation profiles for the cyclic topics\n"
        "  --cycles N             (sim gateway) stop after N cycles (0: until signalled)\n"
        "  --rt-priority N        SCHED_FIFO priority 1..99 with memory locked (0: normal)\n";

@@ -23,6 +23,7 @@ struct ServiceArgs {
   std::string discovery_servers;
   bool lockstep = false;        ///< --lockstep
   bool dds_statistics = false;  ///< --dds-statistics (also $PKM_DDS_STATISTICS=1)
+  bool ros2_names = false;      ///< --ros2-names: rt/pkm/... topics (also $PKM_ROS2_NAMES=1)
   long long cycles = 0;         ///< --cycles N (sim gateway; 0: until signalled)
   int rt_priority = 0;          ///< --rt-priority N: SCHED_FIFO priority 1..99 (0: normal)
   std::map<std::string, std::string> extra;  ///< node-specific --key value options

@@ -27,7 +27,7 @@ namespace pkm::cli {
 extern const char* const kLaunchHelp =
     "usage: pkm launch sim|can-sim [--config FILE] [--lockstep] [--domain N]\n"
     "                      [--dds-profiles FILE] [--dds-participant PROFILE]\n"
-    "                      [--discovery-server IP:PORT[;IP:PORT]]\n"
+    "                      [--discovery-server IP:PORT[;IP:PORT]] [--ros2-names]\n"
     "                      [--rt-priority N] [--transport SPEC]\n"
     "                      [--demo [--out DIR] [--demo-duration S] [--error-bound M]]\n"
     "                      [--services LIST] [--bin-dir DIR] [--cycles N]\n"
@@ -63,6 +63,9 @@ extern const char* const kLaunchHelp =
     "                     (server id = position, a second address is a backup) instead of\n"
     "                     multicast; passed to every service (default $PKM_DISCOVERY_SERVER,\n"
     "                     else $ROS_DISCOVERY_SERVER)\n"
+    "  --ros2-names       ROS 2 names (topics rt/pkm/..., types pkm::msg::dds_::X_) for every\n"
+    "                     service and the observer (default $PKM_ROS2_NAMES=1): what ROS 2\n"
+    "                     tools see; every other participant must use them too\n"
     "  --rt-priority N    SCHED_FIFO priority of the cyclic services (gateway, estimator,\n"
     "                     controller, emulator; the supervisor gets N-10), with memory locked;\n"
     "                     0 for normal scheduling. Default 80 in real-time mode, 0 with\n"
@@ -132,7 +135,7 @@ int runLaunch(const std::vector<std::string>& argv_in) {
       {"config", "out", "demo-duration", "error-bound", "services", "bin-dir", "cycles",
        "ready-timeout", "timeout", "grace", "rt-priority", "transport", "dds-participant"});
   const auto words = takePositionals(argv, values);
-  const Args args(argv, {"lockstep", "demo"}, values);
+  const Args args(argv, ddsFlags({"lockstep", "demo"}), values);
   if (words.empty()) throw UsageError("say what to launch: pkm launch sim|can-sim");
   if (words.size() > 1 || (words[0] != "sim" && words[0] != "can-sim")) {
     throw UsageError("unknown launch target '" + words.back() + "' (sim or can-sim)");
@@ -205,6 +208,7 @@ int runLaunch(const std::vector<std::string>& argv_in) {
   const int domain = ddsDomain(args);
   const std::string participant_profile = args.get("dds-participant", "");
   const std::string discovery_servers = ddsDiscoveryServers(args);
+  const bool ros2_names = ddsRos2Names(args);
   std::string bin_dir = args.get("bin-dir", "");
   if (bin_dir.empty()) {
     if (const char* env = std::getenv("PKM_BIN_DIR"); env != nullptr) bin_dir = env;
@@ -235,6 +239,7 @@ int runLaunch(const std::vector<std::string>& argv_in) {
       if (!discovery_servers.empty()) {
         spec.args.insert(spec.args.end(), {"--discovery-server", discovery_servers});
       }
+      if (ros2_names) spec.args.push_back("--ros2-names");
       if (args.has("lockstep")) spec.args.push_back("--lockstep");
       if (can && s.name == "gateway") spec.args.insert(spec.args.end(), {"--transport", transport});
     }
@@ -270,6 +275,7 @@ int runLaunch(const std::vector<std::string>& argv_in) {
       po.name = "pkm-launch";
       po.discovery_servers = discovery_servers;
       po.discovery_role = dds::DiscoveryRole::kSuperClient;
+      po.ros2_names = ros2_names;
       dds::Participant participant(po);
       bool up = false;
       {

@@ -41,8 +41,8 @@ extern const char* const kStatusHelp =
     "                  gateway,estimator,controller,supervisor)\n"
     "  --config FILE   mechanism YAML for the joint names (default $PKM_CONFIG, else the\n"
     "                  source tree's deploy/config/hkust-rig.yaml)\n"
-    "  --domain N, --dds-profiles FILE, --discovery-server IP:PORT[;IP:PORT]   as for\n"
-    "                  every service\n";
+    "  --domain N, --dds-profiles FILE, --discovery-server IP:PORT[;IP:PORT], --ros2-names\n"
+    "                  as for every service\n";
 
 namespace {
 
@@ -206,7 +206,7 @@ int waitReady(const Args& args) {
 }  // namespace
 
 int runStatus(const std::vector<std::string>& argv) {
-  const Args args(argv, {"once", "json", "lockstep", "wait-ready"},
+  const Args args(argv, ddsFlags({"once", "json", "lockstep", "wait-ready"}),
                   ddsValueOptions({"window", "config", "timeout", "services"}));
   std::signal(SIGINT, onStatusSignal);
   std::signal(SIGTERM, onStatusSignal);

@@ -25,6 +25,9 @@ extern const char* const kTopicsHelp =
     "                  tree's deploy/dds/pkm-profiles.xml)\n"
     "  --discovery-server IP:PORT[;IP:PORT]  Fast DDS Discovery Server(s) instead of\n"
     "                  multicast (default $PKM_DISCOVERY_SERVER, else $ROS_DISCOVERY_SERVER)\n"
+    "  --ros2-names    ROS 2 names: the topics as rt/pkm/... and the types as\n"
+    "                  pkm::msg::dds_::X_, with --live the stack started so (default\n"
+    "                  $PKM_ROS2_NAMES=1)\n"
     "  --json          machine-readable output\n";
 
 extern const char* const kEchoHelp =
@@ -39,7 +42,8 @@ extern const char* const kEchoHelp =
     "  --count N     stop after N samples\n"
     "  --timeout S   fail (exit 1) if no sample has arrived after S seconds (default: wait)\n"
     "  --json        one JSON object per line and sample\n"
-    "  --domain N, --dds-profiles FILE, --discovery-server LIST   as for pkm topics\n";
+    "  --domain N, --dds-profiles FILE, --discovery-server LIST, --ros2-names   as for\n"
+    "                pkm topics (TOPIC is the pkm name either way: ee_state, pkm/ee_state)\n";
 
 namespace {
 
@@ -51,10 +55,17 @@ extern "C" void onStopSignal(int) {
 }  // namespace
 
 int runTopics(const std::vector<std::string>& argv) {
-  const Args args(argv, {"json", "live"}, ddsValueOptions({"duration"}));
+  const Args args(argv, ddsFlags({"json", "live"}), ddsValueOptions({"duration"}));
   const bool json = args.has("json");
   if (!args.has("live")) {
     if (args.has("duration")) throw UsageError("--duration needs --live");
+    const bool ros2 = ddsRos2Names(args);
+    const auto name = [&](const TopicInfo& t) {
+      return ros2 ? dds::ros2TopicName(t.name) : std::string(t.name);
+    };
+    const auto type = [&](const TopicInfo& t) {
+      return ros2 ? dds::ros2TypeName(t.type) : std::string(t.type);
+    };
     if (json) {
       Json out = Json::array();
       for (const auto& t : topicTable()) {
@@ -64,8 +75,8 @@ int runTopics(const std::vector<std::string>& argv) {
           profiles["writer_lockstep"] = t.profile("writer", true);
           profiles["reader_lockstep"] = t.profile("reader", true);
         }
-        out.push_back({{"name", t.name},
-                       {"type", t.type},
+        out.push_back({{"name", name(t)},
+                       {"type", type(t)},
                        {"from", t.from},
                        {"to", t.to},
                        {"rate", t.rate},
@@ -76,7 +87,8 @@ int runTopics(const std::vector<std::string>& argv) {
       return 0;
     }
     for (const auto& t : topicTable()) {
-      std::printf("%-22s %-28s %s -> %s, %s\n", t.name, t.type, t.from, t.to, t.rate);
+      std::printf("%-22s %-28s %s -> %s, %s\n", name(t).c_str(), type(t).c_str(), t.from, t.to,
+                  t.rate);
       std::printf("%-22s profiles %s / %s", "", t.profile("writer", false).c_str(),
                   t.profile("reader", false).c_str());
       if (t.cyclic) {
@@ -126,7 +138,7 @@ int runEcho(const std::vector<std::string>& argv_in) {
   std::vector<std::string> argv = argv_in;
   const std::set<std::string> values = ddsValueOptions({"count", "timeout"});
   const auto words = takePositionals(argv, values);
-  const Args args(argv, {"json"}, values);
+  const Args args(argv, ddsFlags({"json"}), values);
   if (words.size() != 1) throw UsageError("give exactly one TOPIC (see pkm topics)");
   const TopicInfo& topic = findTopic(words[0]);
   long long count = 0;

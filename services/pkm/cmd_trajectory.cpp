@@ -32,6 +32,7 @@ namespace pkm::cli {
   "                  tree's deploy/dds/pkm-profiles.xml)\n"                                     \
   "  --discovery-server IP:PORT[;IP:PORT]  Fast DDS Discovery Server(s) instead of\n"           \
   "                  multicast (default $PKM_DISCOVERY_SERVER, else $ROS_DISCOVERY_SERVER)\n"   \
+  "  --ros2-names    ROS 2 topic and type names, as the stack's (default $PKM_ROS2_NAMES=1)\n"  \
   "  --json          machine-readable result\n"
 
 extern const char* const kMoveHelp =
@@ -179,7 +180,8 @@ double positive(const Args& args, const std::string& key) {
 }  // namespace
 
 int runMove(const std::vector<std::string>& argv) {
-  const Args args(argv, {"json", "wait"}, ddsValueOptions({"x", "y", "duration", "timeout"}));
+  const Args args(argv, ddsFlags({"json", "wait"}),
+                  ddsValueOptions({"x", "y", "duration", "timeout"}));
   msg::Trajectory t;
   t.kind(msg::TRAJECTORY_POINT_TO_POINT);
   t.center_x(args.number("x"));
@@ -189,7 +191,7 @@ int runMove(const std::vector<std::string>& argv) {
 }
 
 int runCircle(const std::vector<std::string>& argv) {
-  const Args args(argv, {"json", "wait"},
+  const Args args(argv, ddsFlags({"json", "wait"}),
                   ddsValueOptions({"center", "radius", "frequency", "duration", "timeout"}));
   const std::vector<double> c = args.numbers("center");
   if (c.size() != 2) throw UsageError("--center needs X,Y");

@@ -14,6 +14,19 @@ std::set<std::string> ddsValueOptions(std::set<std::string> more) {
   return more;
 }
 
+std::set<std::string> ddsFlags(std::set<std::string> more) {
+  more.insert("ros2-names");
+  return more;
+}
+
+bool ddsRos2Names(const Args& args) {
+  try {
+    return dds::ros2NamesFrom(args.has("ros2-names"));
+  } catch (const dds::DdsError& e) {
+    throw UsageError(e.what());
+  }
+}
+
 int ddsDomain(const Args& args) {
   std::string text;
   if (args.has("domain")) {
@@ -61,6 +74,7 @@ dds::ParticipantOptions participantOptions(const Args& args, const std::string& 
   o.name = name;
   o.discovery_servers = ddsDiscoveryServers(args);
   o.discovery_role = dds::DiscoveryRole::kSuperClient;
+  o.ros2_names = ddsRos2Names(args);
   return o;
 }
 

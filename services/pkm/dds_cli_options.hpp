@@ -12,8 +12,14 @@
 
 namespace pkm::cli {
 
-/// Value options of every DDS subcommand: domain, dds-profiles.
+/// Value options of every DDS subcommand: domain, dds-profiles, discovery-server.
 std::set<std::string> ddsValueOptions(std::set<std::string> more = {});
+
+/// Flags of every DDS subcommand: ros2-names.
+std::set<std::string> ddsFlags(std::set<std::string> more = {});
+
+/// --ros2-names, else $PKM_ROS2_NAMES (1 on, 0 off; anything else is a UsageError).
+bool ddsRos2Names(const Args& args);
 
 /// --domain N (0..232; UsageError otherwise), else $PKM_DDS_DOMAIN, else 0.
 int ddsDomain(const Args& args);
@@ -26,7 +32,8 @@ std::string ddsProfiles(const Args& args);
 /// (multicast discovery); a malformed list is a UsageError naming the option or variable.
 std::string ddsDiscoveryServers(const Args& args);
 
-/// The participant options of a command (a Discovery Server SUPER_CLIENT when a server list
+/// The participant options of a command (ROS 2 names with ddsRos2Names; a Discovery Server
+/// SUPER_CLIENT when a server list
 /// is in force: the command line watches every endpoint) (and the Fast DDS workaround of
 /// dds_fastdds_workaround.hpp, so call it before creating the participant).
 dds::ParticipantOptions participantOptions(const Args& args, const std::string& name);

@@ -176,6 +176,55 @@ TEST(DdsLayer, TransientLocalStateReachesLateReader) {
   EXPECT_EQ(got.reason(), "late joiner");
 }
 
+TEST(Ros2Names, TopicAndTypeNamesAsRos2MiddlewaresPutThemOnTheWire) {
+  EXPECT_EQ(ros2TopicName(kEeStateTopic), "rt/pkm/ee_state");
+  EXPECT_EQ(ros2TypeName("pkm::msg::EndEffectorState"), "pkm::msg::dds_::EndEffectorState_");
+  EXPECT_EQ(ros2TypeName("pkm::msg::CycleStamp"), "pkm::msg::dds_::CycleStamp_");
+}
+
+TEST(Ros2Names, FromTheOptionElseTheEnvironment) {
+  unsetenv("PKM_ROS2_NAMES");
+  EXPECT_FALSE(ros2NamesFrom(false));
+  EXPECT_TRUE(ros2NamesFrom(true));
+  setenv("PKM_ROS2_NAMES", "1", 1);
+  EXPECT_TRUE(ros2NamesFrom(false));
+  setenv("PKM_ROS2_NAMES", "0", 1);
+  EXPECT_FALSE(ros2NamesFrom(false));
+  setenv("PKM_ROS2_NAMES", "yes", 1);
+  try {
+    ros2NamesFrom(false);
+    ADD_FAILURE() << "PKM_ROS2_NAMES=yes accepted";
+  } catch (const DdsError& e) {
+    EXPECT_STREQ(e.what(), "PKM_ROS2_NAMES='yes' is not 0 or 1");
+  }
+  unsetenv("PKM_ROS2_NAMES");
+}
+
+// Two participants under ROS 2 names talk; one under pkm's names hears neither.
+TEST(Ros2Names, OnlyParticipantsOfTheSameNamingMatch) {
+  ParticipantOptions ros2 = options();
+  ros2.ros2_names = true;
+  Participant a(ros2);
+  Participant b(ros2);
+  Participant plain(options());
+  EXPECT_TRUE(a.ros2Names());
+  EXPECT_FALSE(plain.ros2Names());
+  EXPECT_EQ(a.wireTopicName(kSupervisorStateTopic), "rt/pkm/supervisor_state");
+  Writer<msg::SupervisorState> writer(a, kSupervisorStateTopic, "supervisor_state_writer");
+  Reader<msg::SupervisorState> reader(b, kSupervisorStateTopic, "supervisor_state_reader");
+  Reader<msg::SupervisorState> other(plain, kSupervisorStateTopic, "supervisor_state_reader");
+  ASSERT_TRUE(writer.waitForReaders(1, 10s));
+  msg::SupervisorState s;
+  s.reason("ros 2");
+  ASSERT_TRUE(writer.write(s));
+  msg::SupervisorState got;
+  ASSERT_TRUE(receive(reader, got));
+  EXPECT_EQ(got.reason(), "ros 2");
+  EXPECT_EQ(writer.status().matched.load(), 1) << "the plain-named reader matched";
+  EXPECT_EQ(other.status().matched.load(), 0);
+  EXPECT_FALSE(other.take(got));
+}
+
 TEST(DdsLayer, MissingProfileIsAClearError) {
   Participant p(options());
   try {

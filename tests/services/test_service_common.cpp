@@ -95,6 +95,16 @@ TEST(ServiceArgs, DiscoveryServerGoesToTheParticipantAsAClient) {
             std::string::npos);
 }
 
+TEST(ServiceArgs, Ros2NamesAndStatisticsGoToTheParticipant) {
+  const ServiceArgs a = parse({"--config", "x", "--ros2-names", "--dds-statistics"});
+  const dds::ParticipantOptions o = participantOptions(a, "node");
+  EXPECT_TRUE(o.ros2_names);
+  EXPECT_TRUE(o.statistics);
+  const dds::ParticipantOptions d = participantOptions(parse({"--config", "x"}), "node");
+  EXPECT_FALSE(d.ros2_names);  // the DDS layer's default ($PKM_ROS2_NAMES, else off)
+  EXPECT_FALSE(d.statistics);
+}
+
 TEST(Realtime, PriorityZeroChangesNothing) {
   const int before = sched_getscheduler(0);
   const RealtimeResult r = applyRealtime(0);

@@ -42,9 +42,11 @@ class Stack {
     return n;
   }
 
-  explicit Stack(std::string config = PKM_RIG_CONFIG, bool lockstep = true)
+  /// ros2_names: every service with --ros2-names, and the harness's own participant too.
+  explicit Stack(std::string config = PKM_RIG_CONFIG, bool lockstep = true, bool ros2_names = false)
       : config_(std::move(config)),
         lockstep_(lockstep),
+        ros2_names_(ros2_names),
         domain_(static_cast<int>(20 + getpid() % 150)),
         dir_("/tmp/pkm-stack-" + std::to_string(getpid()) + "-" + std::to_string(++instances())) {
     std::system(("mkdir -p " + dir_).c_str());
@@ -52,6 +54,7 @@ class Stack {
     o.profiles_file = PKM_PROFILES;
     o.domain = domain_;
     o.name = "pkm-stack-test";
+    o.ros2_names = ros2_names_;
     participant_ = std::make_unique<dds::Participant>(o);
     const auto cyc = [&](const char* t) {
       return std::string(t) + (lockstep_ ? "_lockstep_reader" : "_reader");
@@ -101,6 +104,7 @@ class Stack {
                                      "--dds-profiles",           PKM_PROFILES, "--domain",
                                      std::to_string(domain_)};
     if (lockstep_) args.emplace_back("--lockstep");
+    if (ros2_names_) args.emplace_back("--ros2-names");
     args.insert(args.end(), common_args_.begin(), common_args_.end());
     args.insert(args.end(), extra.begin(), extra.end());
     const std::string log = dir_ + "/" + name + ".log";
@@ -225,6 +229,7 @@ class Stack {
 
   std::string config_;
   bool lockstep_;
+  bool ros2_names_;
   std::vector<std::string> common_args_;
   int domain_;
   std::string dir_;

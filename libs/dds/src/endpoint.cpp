@@ -83,7 +83,7 @@ WriterBase::WriterBase(Participant& p, const std::string& topic, const std::stri
     : impl_(std::make_unique<Impl>()) {
   impl_->callbacks = std::move(callbacks);
   p.requireWriterProfile(profile);
-  Topic* t = p.topic(topic, makeTypeSupport(type));
+  Topic* t = p.topic(topic, makeTypeSupport(type, p.ros2Names()));
   impl_->publisher = p.publisher();
   impl_->writer =
       p.publisher()->create_datawriter_with_profile(t, profile, &impl_->listener, listenerMask());
@@ -128,7 +128,7 @@ ReaderBase::ReaderBase(Participant& p, const std::string& topic, const std::stri
     : impl_(std::make_unique<Impl>()) {
   impl_->callbacks = std::move(callbacks);
   p.requireReaderProfile(profile);
-  Topic* t = p.topic(topic, makeTypeSupport(type));
+  Topic* t = p.topic(topic, makeTypeSupport(type, p.ros2Names()));
   impl_->subscriber = p.subscriber();
   impl_->reader =
       p.subscriber()->create_datareader_with_profile(t, profile, &impl_->listener, listenerMask());

@@ -166,12 +166,17 @@ int domainFrom(int requested) {
   return 0;
 }
 
-bool statisticsFrom(bool requested) {
+// A switch variable: unset, empty or 0 off, 1 on; anything else is an error naming it.
+bool switchFrom(bool requested, const char* variable) {
   if (requested) return true;
-  const char* env = std::getenv("PKM_DDS_STATISTICS");
+  const char* env = std::getenv(variable);
   if (env == nullptr || *env == '\0' || std::string(env) == "0") return false;
   if (std::string(env) == "1") return true;
-  throw DdsError("PKM_DDS_STATISTICS='" + std::string(env) + "' is not 0 or 1");
+  throw DdsError(std::string(variable) + "='" + env + "' is not 0 or 1");
+}
+
+bool statisticsFrom(bool requested) {
+  return switchFrom(requested, "PKM_DDS_STATISTICS");
 }
 
 // Fast DDS statistics (what Fast DDS Monitor shows): the participant property
@@ -193,9 +198,25 @@ void enableStatistics(DomainParticipantQos& qos) {
 }
 }  // namespace
 
+std::string ros2TopicName(const std::string& topic) {
+  return "rt/" + topic;
+}
+
+std::string ros2TypeName(const std::string& type) {
+  // "pkm::msg::X" -> "pkm::msg::dds_::X_": the namespace ROS 2's type support adds.
+  const std::size_t last = type.rfind("::");
+  if (last == std::string::npos) return type + "_";
+  return type.substr(0, last) + "::dds_::" + type.substr(last + 2) + "_";
+}
+
+bool ros2NamesFrom(bool requested) {
+  return switchFrom(requested, "PKM_ROS2_NAMES");
+}
+
 Participant::Participant(const ParticipantOptions& options)
     : profiles_file_(options.profiles_file.empty() ? defaultProfilesFile() : options.profiles_file),
-      domain_(domainFrom(options.domain)) {
+      domain_(domainFrom(options.domain)),
+      ros2_names_(ros2NamesFrom(options.ros2_names)) {
   if (!std::filesystem::is_regular_file(profiles_file_)) {
     throw DdsError(profiles_file_ + ": DDS profiles file not found");
   }
@@ -242,6 +263,10 @@ std::vector<std::string> Participant::unansweredDiscoveryServers() const {
   return out;
 }
 
+std::string Participant::wireTopicName(const std::string& topic) const {
+  return ros2_names_ ? ros2TopicName(topic) : topic;
+}
+
 Topic* Participant::topic(const std::string& name, const TypeSupport& type) {
   if (auto it = topics_.find(name); it != topics_.end()) return it->second;
   if (participant_->find_type(type.get_type_name()).empty()) {
@@ -250,8 +275,9 @@ Topic* Participant::topic(const std::string& name, const TypeSupport& type) {
       throw DdsError("cannot register DDS type " + type.get_type_name());
     }
   }
-  Topic* topic = participant_->create_topic(name, type.get_type_name(), TOPIC_QOS_DEFAULT);
-  if (topic == nullptr) throw DdsError("cannot create DDS topic " + name);
+  const std::string wire = wireTopicName(name);
+  Topic* topic = participant_->create_topic(wire, type.get_type_name(), TOPIC_QOS_DEFAULT);
+  if (topic == nullptr) throw DdsError("cannot create DDS topic " + wire);
   topics_[name] = topic;
   return topic;
 }

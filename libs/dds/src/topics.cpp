@@ -49,7 +49,7 @@ void registerTypes() {
   });
 }
 
-eprosima::fastdds::dds::TypeSupport makeTypeSupport(const std::string& name) {
+eprosima::fastdds::dds::TypeSupport makeTypeSupport(const std::string& name, bool ros2_names) {
   registerTypes();
   using eprosima::fastdds::dds::TopicDataType;
   TopicDataType* t = nullptr;
@@ -72,6 +72,10 @@ eprosima::fastdds::dds::TypeSupport makeTypeSupport(const std::string& name) {
   // DriveStatus's sequences of an enum (tests/interop, fastdds_typeless_probe).
   t->auto_fill_type_object(false);
   t->auto_fill_type_information(false);
+  // ROS 2 names: only the registered name changes (the generated code serialises the same
+  // CDR). Set at run time, not with fastddsgen -typeros2, which would rename the types for
+  // every build and make the switch a rebuild.
+  if (ros2_names) t->setName(ros2TypeName(name).c_str());
   return eprosima::fastdds::dds::TypeSupport(t);
 }
 

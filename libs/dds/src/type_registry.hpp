@@ -7,6 +7,7 @@
 #include "pkm/dds/topics.hpp"
 
 namespace pkm::dds {
-/// A TypeSupport (with TypeObject information) for a pkm message type name.
-eprosima::fastdds::dds::TypeSupport makeTypeSupport(const std::string& name);
+/// A TypeSupport for a pkm message type name (no type information in discovery, see
+/// topics.cpp), registered under ros2TypeName(name) when ros2_names is set: same CDR.
+eprosima::fastdds::dds::TypeSupport makeTypeSupport(const std::string& name, bool ros2_names);
 }  // namespace pkm::dds

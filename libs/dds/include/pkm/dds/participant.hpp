@@ -49,6 +49,17 @@ std::vector<DiscoveryServerAddress> parseDiscoveryServers(const std::string& tex
 /// *source receives the variable's name (or "").
 std::string defaultDiscoveryServers(std::string* source = nullptr);
 
+/// ROS 2 names (what rmw_fastrtps and rmw_cyclonedds put on the wire for a ROS 2 topic and
+/// message type): "pkm/ee_state" -> "rt/pkm/ee_state" (ROS 2 topic /pkm/ee_state), and
+/// "pkm::msg::EndEffectorState" -> "pkm::msg::dds_::EndEffectorState_" (ROS 2 type
+/// pkm/msg/EndEffectorState of the interface package idl/ros2/pkm). Same CDR either way.
+std::string ros2TopicName(const std::string& topic);
+std::string ros2TypeName(const std::string& type);
+
+/// Whether ROS 2 names are in force: `requested`, else $PKM_ROS2_NAMES (1 on, 0 or unset off).
+/// Throws DdsError naming the variable when it is anything else.
+bool ros2NamesFrom(bool requested);
+
 struct ParticipantOptions {
   std::string profiles_file;  ///< Fast DDS XML profiles
   /// The participant profile (transports, discovery) in the profiles file. Empty:
@@ -59,6 +70,9 @@ struct ParticipantOptions {
   /// Fast DDS statistics DataWriters (_fastdds_statistics_* topics, for Fast DDS Monitor).
   /// false: on only if $PKM_DDS_STATISTICS is 1.
   bool statistics = false;
+  /// ROS 2 names for every topic and type of this participant (ros2TopicName, ros2TypeName).
+  /// false: on only if $PKM_ROS2_NAMES is 1.
+  bool ros2_names = false;
   /// Discovery Server list "IP:PORT[;IP:PORT]" (parseDiscoveryServers). Empty:
   /// defaultDiscoveryServers(); none at all: the profile's discovery (multicast by default).
   /// With a list the participant is a Discovery Server CLIENT / SUPER_CLIENT of every server
@@ -96,13 +110,18 @@ class Participant {
   eprosima::fastdds::dds::Subscriber* subscriber() const { return subscriber_; }
   const std::string& profilesFile() const { return profiles_file_; }
   int domain() const { return domain_; }
+  /// ROS 2 names in force (ParticipantOptions::ros2_names).
+  bool ros2Names() const { return ros2_names_; }
+  /// The DDS topic name of a pkm topic on this participant: itself, or its ROS 2 name.
+  std::string wireTopicName(const std::string& topic) const;
   /// The Discovery Servers in force, e.g. "server 0 at 169.254.1.2:11811"; empty without.
   const std::vector<std::string>& discoveryServers() const { return servers_.descriptions; }
   /// The Discovery Servers from which no announcement has arrived yet (or whose lease
   /// lapsed), described as discoveryServers() does.
   std::vector<std::string> unansweredDiscoveryServers() const;
 
-  /// The topic of that name, created (and its type registered) on first use.
+  /// The topic of that pkm name (created under wireTopicName(name), and its type registered,
+  /// on first use); `type` must carry the wire type name (makeTypeSupport(name, ros2Names())).
   eprosima::fastdds::dds::Topic* topic(const std::string& name,
                                        const eprosima::fastdds::dds::TypeSupport& type);
 
@@ -114,6 +133,7 @@ class Participant {
   struct DiscoveryWatch;
   std::string profiles_file_;
   int domain_ = 0;
+  bool ros2_names_ = false;
   DiscoveryServerSetup servers_;
   std::unique_ptr<DiscoveryWatch> watch_;  ///< outlives participant_ (declared before it)
   eprosima::fastdds::dds::DomainParticipant* participant_ = nullptr;
