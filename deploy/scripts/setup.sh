@@ -33,6 +33,9 @@ packages=(
   docker.io debootstrap     # the compose test: dockerd started by hand, a minbase base image
   docker-compose can-utils iproute2
   cyclonedds-dev cyclonedds-tools
+  # the ROS 2 names test (tests/interop): rosidl translate --to idl of idl/ros2/pkm's .msg
+  # files, catkin_pkg for its package.xml (Debian 12 has no ROS 2 runtime, only these tools)
+  rosidl-tools python3-rosidl python3-catkin-pkg python3-empy
   # the CAN tests' QEMU guest (tests/guest/run-in-guest.sh): Debian's kernel, not booted here
   qemu-system-x86 linux-image-amd64 busybox-static cpio kmod xz-utils
   iptables                  # the multi-host tests' network faults (tests/multihost)

@@ -68,3 +68,74 @@ target_compile_definitions(test_dds_statistics PRIVATE
     PKM_CONTROLLER="$<TARGET_FILE:pkm-controller>"
     PKM_SUPERVISOR="$<TARGET_FILE:pkm-supervisor>")
 gtest_discover_tests(test_dds_statistics PROPERTIES LABELS integration RUN_SERIAL TRUE TIMEOUT 300)
+
+# ROS 2 names (--ros2-names): the ROS 2 interface package idl/ros2/pkm as a ROS 2 user builds
+# it, without ROS 2: Debian's `rosidl translate --to idl` (rosidl-tools) turns the .msg files
+# into IDL, Cyclone's idlc compiles that IDL to C, and cyclone_ros2_probe reads the stack with
+# it under the ROS 2 topic and type names.
+find_program(ROSIDL_EXECUTABLE rosidl REQUIRED)
+file(STRINGS ${ROSIDL_EXECUTABLE} PKM_ROSIDL_SHEBANG LIMIT_COUNT 1)
+string(REGEX REPLACE "^#! *([^ ]+).*" "\\1" PKM_ROSIDL_PYTHON "${PKM_ROSIDL_SHEBANG}")
+set(PKM_ROS2_PACKAGE ${PROJECT_SOURCE_DIR}/idl/ros2/pkm)
+set(PKM_ROS2_IDL_OUT ${CMAKE_CURRENT_BINARY_DIR}/ros2/idl)  # pkm/msg/X.idl
+set(PKM_ROS2_C_OUT ${CMAKE_CURRENT_BINARY_DIR}/ros2/c)      # pkm/msg/X.c, X.h
+set(PKM_ROS2_MESSAGES CycleStamp JointState EndEffectorState DriveCommand DriveStatus Trajectory
+                      SupervisorState SingularityStatus OperatorCommand ControllerStatus)
+set(msg_files)
+set(msg_paths)
+set(idl_files)
+set(c_files)
+foreach(m ${PKM_ROS2_MESSAGES})
+  list(APPEND msg_files msg/${m}.msg)
+  list(APPEND msg_paths ${PKM_ROS2_PACKAGE}/msg/${m}.msg)
+  list(APPEND idl_files ${PKM_ROS2_IDL_OUT}/pkm/msg/${m}.idl)
+  list(APPEND c_files ${PKM_ROS2_C_OUT}/pkm/msg/${m}.c)
+endforeach()
+add_custom_command(
+  OUTPUT ${idl_files}
+  COMMAND ${CMAKE_COMMAND} -E make_directory ${PKM_ROS2_IDL_OUT}/pkm
+  COMMAND ${ROSIDL_EXECUTABLE} translate --to idl -o ${PKM_ROS2_IDL_OUT}/pkm pkm ${msg_files}
+          > /dev/null
+  WORKING_DIRECTORY ${PKM_ROS2_PACKAGE}
+  DEPENDS ${msg_paths}
+  COMMENT "rosidl translate --to idl: the ROS 2 interface package idl/ros2/pkm"
+  VERBATIM)
+foreach(m ${PKM_ROS2_MESSAGES})
+  # idlc without type information (-t): the name is the ROS 2 one at run time, as
+  # rmw_cyclonedds gives it. Its "@verbatim is currently not supported" (the .msg comments) is
+  # left out of the build log.
+  add_custom_command(
+    OUTPUT ${PKM_ROS2_C_OUT}/pkm/msg/${m}.c ${PKM_ROS2_C_OUT}/pkm/msg/${m}.h
+    COMMAND ${CMAKE_COMMAND} -E make_directory ${PKM_ROS2_C_OUT}/pkm/msg
+    COMMAND sh -c "out=$(\"$0\" \"$@\" 2>&1); rc=$?; printf '%s\\n' \"$out\" | grep -v '@verbatim is currently not supported' >&2; exit $rc"
+            ${CYCLONE_IDLC} -t -x final -I ${PKM_ROS2_IDL_OUT} -o ${PKM_ROS2_C_OUT}/pkm/msg
+            ${PKM_ROS2_IDL_OUT}/pkm/msg/${m}.idl
+    DEPENDS ${idl_files}
+    COMMENT "idlc (Cyclone DDS): C types of the ROS 2 message pkm/msg/${m}"
+    VERBATIM)
+endforeach()
+add_executable(cyclone_ros2_probe cyclone_ros2_probe.c ${c_files})
+target_include_directories(cyclone_ros2_probe PRIVATE ${PKM_ROS2_C_OUT})
+target_link_libraries(cyclone_ros2_probe PRIVATE CycloneDDS::ddsc m)
+target_compile_options(cyclone_ros2_probe PRIVATE -Wall -Wextra $<$<BOOL:${PKM_WERROR}>:-Werror>)
+
+add_executable(test_ros2_names test_ros2_names.cpp)
+target_include_directories(test_ros2_names PRIVATE ${PROJECT_SOURCE_DIR}/tests/common
+                                                   ${PROJECT_SOURCE_DIR}/tests/stack)
+target_link_libraries(test_ros2_names PRIVATE pkm::dds GTest::gtest nlohmann_json::nlohmann_json
+                                              pkm_warnings)
+target_compile_definitions(test_ros2_names PRIVATE
+    PKM_RIG_CONFIG="${PROJECT_SOURCE_DIR}/deploy/config/hkust-rig.yaml"
+    PKM_PROFILES="${PROJECT_SOURCE_DIR}/deploy/dds/pkm-profiles.xml"
+    PKM_IDL="${PROJECT_SOURCE_DIR}/idl/pkm_msgs.idl"
+    PKM_ROS2_PACKAGE="${PKM_ROS2_PACKAGE}"
+    PKM_ROSIDL_PYTHON="${PKM_ROSIDL_PYTHON}"
+    PKM_CLI="$<TARGET_FILE:pkm>"
+    PKM_SIM_GATEWAY="$<TARGET_FILE:pkm-sim-gateway>"
+    PKM_ESTIMATOR="$<TARGET_FILE:pkm-estimator>"
+    PKM_CONTROLLER="$<TARGET_FILE:pkm-controller>"
+    PKM_SUPERVISOR="$<TARGET_FILE:pkm-supervisor>"
+    PKM_CYCLONE_ROS2_PROBE="$<TARGET_FILE:cyclone_ros2_probe>")
+add_dependencies(test_ros2_names pkm pkm-sim-gateway pkm-estimator pkm-controller pkm-supervisor
+                 cyclone_ros2_probe)
+gtest_discover_tests(test_ros2_names PROPERTIES LABELS integration RUN_SERIAL TRUE TIMEOUT 300)
