@@ -28,6 +28,7 @@ extern const char* const kLaunchHelp =
     "usage: pkm launch sim|can-sim [--config FILE] [--lockstep] [--domain N]\n"
     "                      [--dds-profiles FILE] [--dds-participant PROFILE]\n"
     "                      [--discovery-server IP:PORT[;IP:PORT]] [--ros2-names]\n"
+    "                      [--dds-statistics]\n"
     "                      [--rt-priority N] [--transport SPEC]\n"
     "                      [--demo [--out DIR] [--demo-duration S] [--error-bound M]]\n"
     "                      [--services LIST] [--bin-dir DIR] [--cycles N]\n"
@@ -66,6 +67,8 @@ extern const char* const kLaunchHelp =
     "  --ros2-names       ROS 2 names (topics rt/pkm/..., types pkm::msg::dds_::X_) for every\n"
     "                     service and the observer (default $PKM_ROS2_NAMES=1): what ROS 2\n"
     "                     tools see; every other participant must use them too\n"
+    "  --dds-statistics   Fast DDS statistics writers (Fast DDS Monitor) in every service\n"
+    "                     and the observer (default $PKM_DDS_STATISTICS=1)\n"
     "  --rt-priority N    SCHED_FIFO priority of the cyclic services (gateway, estimator,\n"
     "                     controller, emulator; the supervisor gets N-10), with memory locked;\n"
     "                     0 for normal scheduling. Default 80 in real-time mode, 0 with\n"
@@ -240,6 +243,7 @@ int runLaunch(const std::vector<std::string>& argv_in) {
         spec.args.insert(spec.args.end(), {"--discovery-server", discovery_servers});
       }
       if (ros2_names) spec.args.push_back("--ros2-names");
+      if (args.has("dds-statistics")) spec.args.push_back("--dds-statistics");
       if (args.has("lockstep")) spec.args.push_back("--lockstep");
       if (can && s.name == "gateway") spec.args.insert(spec.args.end(), {"--transport", transport});
     }
@@ -276,6 +280,7 @@ int runLaunch(const std::vector<std::string>& argv_in) {
       po.discovery_servers = discovery_servers;
       po.discovery_role = dds::DiscoveryRole::kSuperClient;
       po.ros2_names = ros2_names;
+      po.statistics = args.has("dds-statistics");
       dds::Participant participant(po);
       bool up = false;
       {

@@ -16,6 +16,7 @@ std::set<std::string> ddsValueOptions(std::set<std::string> more) {
 
 std::set<std::string> ddsFlags(std::set<std::string> more) {
   more.insert("ros2-names");
+  more.insert("dds-statistics");
   return more;
 }
 
@@ -75,6 +76,7 @@ dds::ParticipantOptions participantOptions(const Args& args, const std::string& 
   o.discovery_servers = ddsDiscoveryServers(args);
   o.discovery_role = dds::DiscoveryRole::kSuperClient;
   o.ros2_names = ddsRos2Names(args);
+  o.statistics = args.has("dds-statistics");  // else $PKM_DDS_STATISTICS (the DDS layer)
   return o;
 }
 

@@ -15,7 +15,7 @@ namespace pkm::cli {
 /// Value options of every DDS subcommand: domain, dds-profiles, discovery-server.
 std::set<std::string> ddsValueOptions(std::set<std::string> more = {});
 
-/// Flags of every DDS subcommand: ros2-names.
+/// Flags of every DDS subcommand: ros2-names, dds-statistics.
 std::set<std::string> ddsFlags(std::set<std::string> more = {});
 
 /// --ros2-names, else $PKM_ROS2_NAMES (1 on, 0 off; anything else is a UsageError).
