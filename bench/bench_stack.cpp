@@ -16,6 +16,9 @@
 //                    $PKM_DISCOVERY_SERVER too)
 //                    [--security DIR]   (DDS Security for the stack parts: every service
 //                    with its own identity, the harness as operator; $PKM_SECURITY too)
+//                    [--dds-statistics]   (Fast DDS statistics writers in every service and
+//                    the harness; $PKM_DDS_STATISTICS=1 too)
+//                    [--ros2-names]       (ROS 2 topic and type names; $PKM_ROS2_NAMES=1 too)
 
 #include <sched.h>
 #include <sys/wait.h>
@@ -251,6 +254,7 @@ constexpr const char* kUsage =
     "usage: bench_stack [--seconds S] [--pings N] [--rt-priority P] [--only loop|lockstep]\n"
     "                   [--dds-participant PROFILE] [--discovery-server IP:PORT[;IP:PORT]]\n"
     "                   [--security DIR]\n"
+    "                   [--dds-statistics] [--ros2-names]\n"
     "Whole-stack benchmarks (starts the real service processes; about three minutes with the\n"
     "defaults): raw Fast DDS ping-pong, the stack's loop latency at 1 kHz in real-time mode,\n"
     "the machine's wake-up lateness, each with normal scheduling and with SCHED_FIFO; then\n"
@@ -267,6 +271,10 @@ constexpr const char* kUsage =
     "                         the services with their own identities, the harness as\n"
     "                         operator (default $PKM_SECURITY). The raw ping-pong is skipped:\n"
     "                         no identity may both read joint_state and write drive_command\n"
+    "  --dds-statistics       Fast DDS statistics writers in every participant (default\n"
+    "                         $PKM_DDS_STATISTICS=1)\n"
+    "  --ros2-names           ROS 2 topic and type names, rt/pkm/... (default\n"
+    "                         $PKM_ROS2_NAMES=1)\n"
     "  -h, --help             this help\n";
 
 // A usage error: one line on stderr, exit code 2.
@@ -296,6 +304,11 @@ int main(int argc, char** argv) {
   }
   for (int i = 1; i < argc; ++i) {
     const std::string arg = argv[i];
+    // Switches: the harness and every service it starts read them from the environment.
+    if (arg == "--dds-statistics" || arg == "--ros2-names") {
+      setenv(arg == "--dds-statistics" ? "PKM_DDS_STATISTICS" : "PKM_ROS2_NAMES", "1", 1);
+      continue;
+    }
     const bool known = arg == "--seconds" || arg == "--pings" || arg == "--rt-priority" ||
                        arg == "--only" || arg == "--dds-participant" ||
                        arg == "--discovery-server" || arg == "--security";
@@ -346,6 +359,10 @@ int main(int argc, char** argv) {
   unsetenv("PKM_IDENTITY");
   const bool secured = !dds::defaultSecurityDir().empty();
   std::printf("%s\n", dds::securityNotice(dds::ParticipantOptions{}).c_str());
+  for (const char* v : {"PKM_DDS_STATISTICS", "PKM_ROS2_NAMES"}) {
+    const char* e = std::getenv(v);
+    std::printf("%s: %s\n", v, e != nullptr && std::strcmp(e, "1") == 0 ? "on" : "off");
+  }
 
   for (const int prio : {0, rt}) {
     if (only == "lockstep") break;

@@ -75,6 +75,8 @@ ServiceArgs parseServiceArgs(int argc, char** argv, const std::set<std::string>&
       a.lockstep = true;
     } else if (arg == "--dds-statistics") {
       a.dds_statistics = true;
+    } else if (arg == "--ros2-names") {
+      a.ros2_names = true;
     } else if (arg == "--cycles") {
       a.cycles = integer(0, std::numeric_limits<long long>::max(), "a non-negative integer");
     } else if (arg == "--rt-priority") {
@@ -100,6 +102,7 @@ dds::ParticipantOptions participantOptions(const ServiceArgs& args, const std::s
   o.domain = args.domain;
   o.name = name;
   o.statistics = args.dds_statistics;
+  o.ros2_names = args.ros2_names;
   o.discovery_servers = args.discovery_servers;
   o.discovery_role = dds::DiscoveryRole::kClient;
   o.security_dir = args.security;
@@ -161,6 +164,12 @@ std::string serviceUsage(const char* name, const ServiceHelp& help) {
        "  --security DIR         DDS Security from a deploy/security/make-pki.sh directory\n"
        "                         (default $PKM_SECURITY; none: unsecured, said at start-up)\n"
        "  --identity NAME        the identity in it (default $PKM_IDENTITY, else the role)\n"
+       "  --discovery-server IP:PORT[;IP:PORT]  Fast DDS Discovery Server(s) instead of\n"
+       "                         multicast (default $PKM_DISCOVERY_SERVER, else\n"
+       "                         $ROS_DISCOVERY_SERVER)\n"
+       "  --dds-statistics       Fast DDS statistics writers (also $PKM_DDS_STATISTICS=1)\n"
+       "  --ros2-names           ROS 2 names: topics rt/pkm/..., types pkm::msg::dds_::X_\n"
+       "                         (also $PKM_ROS2_NAMES=1)\n"
        "  --lockstep             lock-step simulation profiles for the cyclic topics\n"
        "  --cycles N             (sim gateway) stop after N cycles (0: until signalled)\n"
        "  --rt-priority N        SCHED_FIFO priority 1..99 with memory locked (0: normal)\n";

@@ -28,7 +28,8 @@ namespace pkm::cli {
 extern const char* const kLaunchHelp =
     "usage: pkm launch sim|can-sim [--config FILE] [--lockstep] [--domain N]\n"
     "                      [--dds-profiles FILE] [--dds-participant PROFILE]\n"
-    "                      [--discovery-server IP:PORT[;IP:PORT]]\n"
+    "                      [--discovery-server IP:PORT[;IP:PORT]] [--ros2-names]\n"
+    "                      [--dds-statistics]\n"
     "                      [--rt-priority N] [--transport SPEC]\n"
     "                      [--demo [--out DIR] [--demo-duration S] [--error-bound M]]\n"
     "                      [--services LIST] [--bin-dir DIR] [--cycles N]\n"
@@ -68,6 +69,11 @@ extern const char* const kLaunchHelp =
     "                     $PKM_SECURITY): every service takes part with its own identity\n"
     "                     (gateway, estimator, ...), pkm's observer and the demo with\n"
     "                     --identity NAME (default $PKM_IDENTITY, else operator)\n"
+    "  --ros2-names       ROS 2 names (topics rt/pkm/..., types pkm::msg::dds_::X_) for every\n"
+    "                     service and the observer (default $PKM_ROS2_NAMES=1): what ROS 2\n"
+    "                     tools see; every other participant must use them too\n"
+    "  --dds-statistics   Fast DDS statistics writers (Fast DDS Monitor) in every service\n"
+    "                     and the observer (default $PKM_DDS_STATISTICS=1)\n"
     "  --rt-priority N    SCHED_FIFO priority of the cyclic services (gateway, estimator,\n"
     "                     controller, emulator; the supervisor gets N-10), with memory locked;\n"
     "                     0 for normal scheduling. Default 80 in real-time mode, 0 with\n"
@@ -137,7 +143,7 @@ int runLaunch(const std::vector<std::string>& argv_in) {
       {"config", "out", "demo-duration", "error-bound", "services", "bin-dir", "cycles",
        "ready-timeout", "timeout", "grace", "rt-priority", "transport", "dds-participant"});
   const auto words = takePositionals(argv, values);
-  const Args args(argv, {"lockstep", "demo"}, values);
+  const Args args(argv, ddsFlags({"lockstep", "demo"}), values);
   if (words.empty()) throw UsageError("say what to launch: pkm launch sim|can-sim");
   if (words.size() > 1 || (words[0] != "sim" && words[0] != "can-sim")) {
     throw UsageError("unknown launch target '" + words.back() + "' (sim or can-sim)");
@@ -211,6 +217,7 @@ int runLaunch(const std::vector<std::string>& argv_in) {
   const std::string participant_profile = args.get("dds-participant", "");
   const std::string discovery_servers = ddsDiscoveryServers(args);
   const std::string security = ddsSecurity(args);  // each service with its own identity
+  const bool ros2_names = ddsRos2Names(args);
   std::string bin_dir = args.get("bin-dir", "");
   if (bin_dir.empty()) {
     if (const char* env = std::getenv("PKM_BIN_DIR"); env != nullptr) bin_dir = env;
@@ -244,6 +251,8 @@ int runLaunch(const std::vector<std::string>& argv_in) {
       if (!security.empty()) {
         spec.args.insert(spec.args.end(), {"--security", security, "--identity", s.name});
       }
+      if (ros2_names) spec.args.push_back("--ros2-names");
+      if (args.has("dds-statistics")) spec.args.push_back("--dds-statistics");
       if (args.has("lockstep")) spec.args.push_back("--lockstep");
       if (can && s.name == "gateway") spec.args.insert(spec.args.end(), {"--transport", transport});
     }
@@ -291,6 +300,8 @@ int runLaunch(const std::vector<std::string>& argv_in) {
       po.security_dir = security;
       po.identity = args.get("identity", "");
       children.log(dds::securityNotice(po));
+      po.ros2_names = ros2_names;
+      po.statistics = args.has("dds-statistics");
       dds::Participant participant(po);
       bool up = false;
       {

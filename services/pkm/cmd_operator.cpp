@@ -29,6 +29,7 @@ namespace pkm::cli {
   "                  multicast (default $PKM_DISCOVERY_SERVER, else $ROS_DISCOVERY_SERVER)\n" \
   "  --security DIR  DDS Security (deploy/security/make-pki.sh; default $PKM_SECURITY) as\n"  \
   "                  --identity NAME (default $PKM_IDENTITY, else operator)\n"                \
+  "  --ros2-names    ROS 2 topic and type names, as the stack's (default $PKM_ROS2_NAMES=1)\n" \
   "  --json          the resulting SupervisorState as JSON\n"
 
 extern const char* const kEnableHelp = PKM_OPERATOR_USAGE("enable")
@@ -72,10 +73,11 @@ std::string jointList(const std::vector<int>& joints, int num_chains) {
 
 int operatorCommand(const std::vector<std::string>& argv, msg::OperatorAction action,
                     bool joint_option) {
-  const Args args(
-      argv, joint_option ? std::set<std::string>{"json", "clear"} : std::set<std::string>{"json"},
-      ddsValueOptions(joint_option ? std::set<std::string>{"timeout", "joint", "config"}
-                                   : std::set<std::string>{"timeout"}));
+  const Args args(argv,
+                  ddsFlags(joint_option ? std::set<std::string>{"json", "clear"}
+                                        : std::set<std::string>{"json"}),
+                  ddsValueOptions(joint_option ? std::set<std::string>{"timeout", "joint", "config"}
+                                               : std::set<std::string>{"timeout"}));
   const auto timeout = secondsOption(args, "timeout", 5.0);
   int joint = -1;
   int num_chains = 0;

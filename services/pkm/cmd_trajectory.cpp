@@ -34,6 +34,7 @@ namespace pkm::cli {
   "                  multicast (default $PKM_DISCOVERY_SERVER, else $ROS_DISCOVERY_SERVER)\n"   \
   "  --security DIR  DDS Security (deploy/security/make-pki.sh; default $PKM_SECURITY) as\n"    \
   "                  --identity NAME (default $PKM_IDENTITY, else operator)\n"                  \
+  "  --ros2-names    ROS 2 topic and type names, as the stack's (default $PKM_ROS2_NAMES=1)\n"  \
   "  --json          machine-readable result\n"
 
 extern const char* const kMoveHelp =
@@ -190,7 +191,8 @@ double positive(const Args& args, const std::string& key) {
 }  // namespace
 
 int runMove(const std::vector<std::string>& argv) {
-  const Args args(argv, {"json", "wait"}, ddsValueOptions({"x", "y", "duration", "timeout"}));
+  const Args args(argv, ddsFlags({"json", "wait"}),
+                  ddsValueOptions({"x", "y", "duration", "timeout"}));
   msg::Trajectory t;
   t.kind(msg::TRAJECTORY_POINT_TO_POINT);
   t.center_x(args.number("x"));
@@ -200,7 +202,7 @@ int runMove(const std::vector<std::string>& argv) {
 }
 
 int runCircle(const std::vector<std::string>& argv) {
-  const Args args(argv, {"json", "wait"},
+  const Args args(argv, ddsFlags({"json", "wait"}),
                   ddsValueOptions({"center", "radius", "frequency", "duration", "timeout"}));
   const std::vector<double> c = args.numbers("center");
   if (c.size() != 2) throw UsageError("--center needs X,Y");

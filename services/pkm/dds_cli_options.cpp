@@ -20,6 +20,20 @@ std::set<std::string> ddsValueOptions(std::set<std::string> more) {
   return more;
 }
 
+std::set<std::string> ddsFlags(std::set<std::string> more) {
+  more.insert("ros2-names");
+  more.insert("dds-statistics");
+  return more;
+}
+
+bool ddsRos2Names(const Args& args) {
+  try {
+    return dds::ros2NamesFrom(args.has("ros2-names"));
+  } catch (const dds::DdsError& e) {
+    throw UsageError(e.what());
+  }
+}
+
 int ddsDomain(const Args& args) {
   std::string text;
   if (args.has("domain")) {
@@ -78,6 +92,8 @@ dds::ParticipantOptions participantOptions(const Args& args, const std::string& 
     told = true;
     std::cerr << "pkm: " << dds::securityNotice(o) << std::endl;
   }
+  o.ros2_names = ddsRos2Names(args);
+  o.statistics = args.has("dds-statistics");  // else $PKM_DDS_STATISTICS (the DDS layer)
   return o;
 }
 

@@ -115,7 +115,7 @@ RawReader::RawReader(Participant& p, const std::string& topic, const std::string
     : impl_(std::make_unique<Impl>()) {
   impl_->on_sample = std::move(on_sample);
   p.requireReaderProfile(profile);
-  Topic* t = p.topic(topic, TypeSupport(new RawType(makeTypeSupport(type))));
+  Topic* t = p.topic(topic, TypeSupport(new RawType(makeTypeSupport(type, p.ros2Names()))));
   impl_->topic = t->get_name();
   impl_->type = t->get_type_name();
   impl_->subscriber = p.subscriber();
@@ -159,7 +159,7 @@ RawWriter::RawWriter(Participant& p, const std::string& topic, const std::string
                      const std::string& profile)
     : impl_(std::make_unique<Impl>()) {
   p.requireWriterProfile(profile);
-  Topic* t = p.topic(topic, TypeSupport(new RawType(makeTypeSupport(type))));
+  Topic* t = p.topic(topic, TypeSupport(new RawType(makeTypeSupport(type, p.ros2Names()))));
   impl_->topic = t->get_name();
   impl_->type = t->get_type_name();
   impl_->publisher = p.publisher();
@@ -216,7 +216,7 @@ bool decodeRaw(const std::string& type, const std::uint8_t* data, std::size_t si
   {
     const std::lock_guard<std::mutex> lock(mutex);
     auto it = types.find(type);
-    if (it == types.end()) it = types.emplace(type, makeTypeSupport(type)).first;
+    if (it == types.end()) it = types.emplace(type, makeTypeSupport(type, false)).first;
     t = &it->second;
   }
   if (size < 4 || size > (*t)->m_typeSize) return false;
