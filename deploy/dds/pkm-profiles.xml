@@ -192,6 +192,9 @@
         <reliability><kind>RELIABLE</kind></reliability>
         <durability><kind>TRANSIENT_LOCAL</kind></durability>
       </qos>
+      <!-- 100 ms (default 3 s): a command line waits for its readers' acknowledgments before it
+           exits, and a reader acknowledges on a heartbeat. -->
+      <times><heartbeatPeriod><nanosec>100000000</nanosec></heartbeatPeriod></times>
     </data_writer>
     <data_reader profile_name="trajectory_reader">
       <topic><historyQos><kind>KEEP_LAST</kind><depth>4</depth></historyQos></topic>
@@ -247,6 +250,9 @@
         <reliability><kind>RELIABLE</kind></reliability>
         <durability><kind>VOLATILE</kind></durability>
       </qos>
+      <!-- 100 ms (default 3 s): a command line waits for its readers' acknowledgments before it
+           exits, and a reader acknowledges on a heartbeat. -->
+      <times><heartbeatPeriod><nanosec>100000000</nanosec></heartbeatPeriod></times>
     </data_writer>
     <data_reader profile_name="operator_command_reader">
       <topic><historyQos><kind>KEEP_LAST</kind><depth>16</depth></historyQos></topic>
