@@ -108,11 +108,13 @@ dds::ParticipantOptions participantOptions(const ServiceArgs& args, const std::s
   o.security_dir = args.security;
   o.identity = args.identity;
   o.default_identity = serviceIdentity(name);
-  static bool told = false;  // once per process, at start-up
-  if (!told) {
-    told = true;
-    spdlog::info("{}: {}", name, dds::securityNotice(o));
-  }
+  o.on_created = [name](const std::string& notice) {
+    static bool told = false;  // once per process, once its participant exists
+    if (!told) {
+      told = true;
+      spdlog::info("{}: {}", name, notice);
+    }
+  };
   return o;
 }
 

@@ -296,6 +296,7 @@ Participant::Participant(const ParticipantOptions& options)
   if (publisher_ == nullptr || subscriber_ == nullptr) {
     throw DdsError("cannot create the DDS publisher / subscriber");
   }
+  if (options.on_created) options.on_created(securityNotice(options));
 }
 
 Participant::~Participant() {

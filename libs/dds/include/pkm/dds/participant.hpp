@@ -2,6 +2,7 @@
 // A DDS participant created from a named profile of a Fast DDS XML file (deploy/dds/).
 // QoS lives in the XML, code names profiles. Only libs/dds includes Fast DDS headers.
 
+#include <functional>
 #include <map>
 #include <memory>
 #include <stdexcept>
@@ -86,6 +87,9 @@ struct ParticipantOptions {
   /// default_identity (a service: its role, e.g. "gateway"; the command line: "operator").
   std::string identity;
   std::string default_identity = "operator";
+  /// Called once the participant exists, with securityNotice(): a process says whether it
+  /// is secured after its start-up succeeded, so that a start-up error stays its one line.
+  std::function<void(const std::string&)> on_created;
 };
 
 /// The security directory and identity in force for `options` (dir empty: security off).
