@@ -115,7 +115,17 @@ mkdir -p $h/dev/shm $h/dev/pts
 mount -t tmpfs -o mode=1777 shm $h/dev/shm
 mount -t devpts devpts $h/dev/pts
 mount -t tmpfs -o mode=755 run $h/run
+# The guest's /tmp is a tmpfs; what the command needs of the host's /tmp (a checkout or build
+# under /tmp: pkm.tmpkeep, the top-level names) is bound back into it, read-only as all else.
+keep=$(sed -n 's/.*pkm\.tmpkeep=\([^ ]*\).*/\1/p' /proc/cmdline | tr ',' ' ')
+mkdir -p $h/run/.hosttmp
+mount -o bind $h/tmp $h/run/.hosttmp
 mount -t tmpfs -o mode=1777 tmp $h/tmp
+for k in $keep; do
+  [ -d $h/run/.hosttmp/$k ] || continue
+  mkdir -p $h/tmp/$k
+  mount -o bind $h/run/.hosttmp/$k $h/tmp/$k || echo "pkm-guest: bind /tmp/$k failed"
+done
 mkdir -p $h$out  # under the guest's tmpfs /tmp or /run it does not exist yet
 mount -t 9p -o trans=virtio,version=9p2000.L,rw out $h$out || echo "pkm-guest: 9p $out failed"
 echo "$(cut -d' ' -f1 /proc/uptime)" > $h$out/guest-booted
@@ -194,13 +204,20 @@ rm -f "$out"/guest-rc "$out"/guest-booted "$out"/guest-output.log "$out"/guest-c
   printf '\n'
 } >"$out/guest-command.sh"
 
+# Top-level names of the host's /tmp that the command uses (its directory, its paths): the
+# guest's init binds them into its own tmpfs /tmp.
+tmpkeep=$(for p in "$PWD" "$@"; do
+  case $p in /tmp/?*) q=${p#/tmp/}; printf '%s\n' "${q%%/*}" ;; esac
+done | sort -u | tr '\n' ',' | sed 's/,$//')
+case "$tmpkeep" in *[!A-Za-z0-9._,+-]*) echo "run-in-guest.sh: unsupported characters in /tmp path names: $tmpkeep" >&2; exit 2 ;; esac
+
 accel=tcg
 if [ -w /dev/kvm ]; then accel=kvm; fi
 t0=$(date +%s%N)
 "$qemu" -nodefaults -no-user-config -machine pc,accel=$accel -cpu max -smp 2 -m 1024 \
   -display none -no-reboot \
   -kernel "$boot_kernel" -initrd "$initrd" \
-  -append "console=ttyS0 quiet panic=-1 no_timer_check rdinit=/init pkm.out=$out" \
+  -append "console=ttyS0 quiet panic=-1 no_timer_check rdinit=/init pkm.out=$out pkm.tmpkeep=$tmpkeep" \
   -serial "file:$out/guest-console.log" \
   -virtfs local,path=/,mount_tag=host,security_model=none,readonly=on,multidevs=remap \
   -virtfs "local,path=$out,mount_tag=out,security_model=none,multidevs=remap" \
