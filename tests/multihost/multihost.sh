@@ -208,11 +208,14 @@ three_hosts() {
   log "stack up after $up_s s (seen from the operator host)"
 }
 
+# Within 2x of the one-host stack, with a floor of 1 mm: real-time tracking on this shared
+# 2-core machine varies run to run (one-host baselines of 0.13 to 0.81 mm in one session), so
+# 2x a lucky baseline fails an undisturbed case (CI: 0.71 mm against 2 x 0.145 mm).
 check_tracking() {  # NAME RMS_MM
-  if within "$2" "2 * $baseline_mm"; then
-    log "$1: tracking RMS $2 mm (one host $baseline_mm mm): within 2x"
+  if within "$2" "max(2 * $baseline_mm, 1.0)"; then
+    log "$1: tracking RMS $2 mm (one host $baseline_mm mm): within 2x (floor 1 mm)"
   else
-    fail "$1: tracking RMS $2 mm is above 2x the one-host $baseline_mm mm"
+    fail "$1: tracking RMS $2 mm is above 2x the one-host $baseline_mm mm (and above 1 mm)"
   fi
 }
 
