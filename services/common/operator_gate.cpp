@@ -51,13 +51,20 @@ OperatorGate::Outcome OperatorGate::onOperator(const msg::OperatorCommand& op) {
 
 const char* OperatorGate::describe(msg::OperatorAction action) {
   switch (action) {
-    case msg::OPERATOR_ENABLE: return "operator command taken: enable";
-    case msg::OPERATOR_DISABLE: return "operator command taken: disable";
-    case msg::OPERATOR_HOLD: return "operator command taken: hold";
-    case msg::OPERATOR_ESTOP: return "operator command taken: emergency stop";
-    case msg::OPERATOR_RESET: return "operator command taken: reset";
-    case msg::OPERATOR_MARK_FAULTED: return "operator command taken: mark a drive faulted";
-    case msg::OPERATOR_CLEAR_FAULTED: return "operator command taken: clear a drive's fault mark";
+    case msg::OPERATOR_ENABLE:
+      return "operator command taken: enable";
+    case msg::OPERATOR_DISABLE:
+      return "operator command taken: disable";
+    case msg::OPERATOR_HOLD:
+      return "operator command taken: hold";
+    case msg::OPERATOR_ESTOP:
+      return "operator command taken: emergency stop";
+    case msg::OPERATOR_RESET:
+      return "operator command taken: reset";
+    case msg::OPERATOR_MARK_FAULTED:
+      return "operator command taken: mark a drive faulted";
+    case msg::OPERATOR_CLEAR_FAULTED:
+      return "operator command taken: clear a drive's fault mark";
   }
   return "operator command taken";
 }

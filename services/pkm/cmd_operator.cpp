@@ -15,20 +15,20 @@ namespace pkm::cli {
 #define PKM_OPERATOR_USAGE(cmd) \
   "usage: pkm " cmd " [--timeout S] [--domain N] [--dds-profiles FILE] [--json]\n\n"
 
-#define PKM_OPERATOR_OPTIONS                                                                  \
-  "\nThe command is an OperatorCommand on pkm/operator_command (reliable), read by the\n"     \
-  "supervisor and the gateway. pkm waits until a supervisor is there, sends the command\n"    \
-  "(re-sending it with the same sequence number every 0.5 s), and prints the mode of the\n"   \
-  "first SupervisorState that reflects it. Exit 1 with one line if no supervisor answers\n"   \
-  "or the state does not follow within the timeout.\n"                                        \
-  "  --timeout S     seconds to wait for the supervisor and for its answer (default 5)\n"     \
-  "  --domain N      DDS domain id (default $PKM_DDS_DOMAIN, else 0)\n"                       \
-  "  --dds-profiles  Fast DDS XML profiles (default $PKM_DDS_PROFILES, else the source\n"     \
-  "                  tree's deploy/dds/pkm-profiles.xml)\n"                                   \
-  "  --discovery-server IP:PORT[;IP:PORT]  Fast DDS Discovery Server(s) instead of\n"         \
-  "                  multicast (default $PKM_DISCOVERY_SERVER, else $ROS_DISCOVERY_SERVER)\n" \
-  "  --security DIR  DDS Security (deploy/security/make-pki.sh; default $PKM_SECURITY) as\n"  \
-  "                  --identity NAME (default $PKM_IDENTITY, else operator)\n"                \
+#define PKM_OPERATOR_OPTIONS                                                                   \
+  "\nThe command is an OperatorCommand on pkm/operator_command (reliable), read by the\n"      \
+  "supervisor and the gateway. pkm waits until a supervisor is there, sends the command\n"     \
+  "(re-sending it with the same sequence number every 0.5 s), and prints the mode of the\n"    \
+  "first SupervisorState that reflects it. Exit 1 with one line if no supervisor answers\n"    \
+  "or the state does not follow within the timeout.\n"                                         \
+  "  --timeout S     seconds to wait for the supervisor and for its answer (default 5)\n"      \
+  "  --domain N      DDS domain id (default $PKM_DDS_DOMAIN, else 0)\n"                        \
+  "  --dds-profiles  Fast DDS XML profiles (default $PKM_DDS_PROFILES, else the source\n"      \
+  "                  tree's deploy/dds/pkm-profiles.xml)\n"                                    \
+  "  --discovery-server IP:PORT[;IP:PORT]  Fast DDS Discovery Server(s) instead of\n"          \
+  "                  multicast (default $PKM_DISCOVERY_SERVER, else $ROS_DISCOVERY_SERVER)\n"  \
+  "  --security DIR  DDS Security (deploy/security/make-pki.sh; default $PKM_SECURITY) as\n"   \
+  "                  --identity NAME (default $PKM_IDENTITY, else operator)\n"                 \
   "  --ros2-names    ROS 2 topic and type names, as the stack's (default $PKM_ROS2_NAMES=1)\n" \
   "  --json          the resulting SupervisorState as JSON\n"
 

@@ -95,8 +95,8 @@ int runTrajectory(const Args& args, msg::Trajectory traj) {
   } else {
     // Without --wait a controller is not required, but one that is there must get the
     // trajectory: give its participant a second to be discovered.
-    const auto until = std::chrono::steady_clock::now() + std::min<std::chrono::milliseconds>(
-                                                               timeout, std::chrono::seconds(1));
+    const auto until = std::chrono::steady_clock::now() +
+                       std::min<std::chrono::milliseconds>(timeout, std::chrono::seconds(1));
     while (monitor.stats("controller_status").writers < 1 &&
            std::chrono::steady_clock::now() < until) {
       std::this_thread::sleep_for(std::chrono::milliseconds(20));  // discovery has no event here

@@ -221,8 +221,7 @@ int runDemo(dds::Participant& participant, const DemoOptions& o, const DemoLog& 
     recorder.follow(traj.id());
     if (const auto d = mon.latest<msg::DriveStatus>("drive_status")) late_before = d->late_cycles();
     for (const char* k : kCyclic) deadline_before[k] = mon.stats(k).deadline_missed;
-    const Verdict v =
-        commander.submit(traj, mon.stats("controller_status").writers > 0 ? 2 : 1);
+    const Verdict v = commander.submit(traj, mon.stats("controller_status").writers > 0 ? 2 : 1);
     report["trajectory"] = toJson(traj);
     report["accepted"] = v.accepted;
     char buf[256];

@@ -336,9 +336,10 @@ TEST(Deploy, DiscoveryServerScriptRunsFastDdsServerForItsEntryAndStopsOnSigint) 
 
 TEST(Deploy, DiscoveryServerScriptNamesAnUnreadableProfile) {
   const std::string script = (kDeploy / "scripts" / "pkm-discovery-server").string();
-  const auto r = test::runCommand("PKM_DISCOVERY_SERVER=127.0.0.1:11811 "
-                                  "PKM_DISCOVERY_SERVER_PROFILE=/nonexistent/server.xml " +
-                                  script + " 2>&1; echo rc=$?");
+  const auto r = test::runCommand(
+      "PKM_DISCOVERY_SERVER=127.0.0.1:11811 "
+      "PKM_DISCOVERY_SERVER_PROFILE=/nonexistent/server.xml " +
+      script + " 2>&1; echo rc=$?");
   EXPECT_NE(r.out.find("rc=1"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("cannot read /nonexistent/server.xml"), std::string::npos) << r.out;
   EXPECT_EQ(std::count(r.out.begin(), r.out.end(), '\n'), 2) << "one line, then rc: " << r.out;
