@@ -1,5 +1,6 @@
 # One folder per process; each main is thin.
 add_subdirectory(common)
+add_subdirectory(gateway)
 add_subdirectory(sim-gateway)
 add_subdirectory(drive-gateway)
 add_subdirectory(drive-emulator)

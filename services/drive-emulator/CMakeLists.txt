@@ -4,5 +4,5 @@ target_include_directories(pkm_drive_emulator_node PUBLIC ${CMAKE_CURRENT_SOURCE
 target_link_libraries(pkm_drive_emulator_node PUBLIC pkm::canopen pkm::canopen_config pkm::sim pkm::model
                                               PRIVATE pkm_warnings)
 add_executable(pkm-drive-emulator main.cpp)
-target_link_libraries(pkm-drive-emulator PRIVATE pkm_drive_emulator_node pkm_sim_gateway_node pkm::service
+target_link_libraries(pkm-drive-emulator PRIVATE pkm_drive_emulator_node pkm::gateway
                                                  pkm_warnings)

@@ -10,11 +10,11 @@
 #include "control_socket.hpp"
 #include "drive_emulator.hpp"
 #include "emulator_control.hpp"
+#include "gateway_config.hpp"
 #include "pkm/canopen/can_config.hpp"
 #include "pkm/canopen/transport.hpp"
 #include "pkm/model/config_loader.hpp"
 #include "service_main.hpp"
-#include "sim_gateway_node.hpp"
 
 namespace {
 
@@ -27,7 +27,7 @@ int serve(const pkm::svc::ServiceArgs& a) {
   }
   const auto mechanism = model::loadMechanism(a.config);
   const auto can = canopen::loadCanConfig(a.config, mechanism);
-  const auto gw = svc::loadSimGatewayConfig(a.config);
+  const auto gw = svc::loadGatewayConfig(a.config);
   emu::EmulatorOptions o;
   o.period = gw.period;
   o.substeps = gw.substeps;

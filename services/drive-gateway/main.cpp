@@ -1,13 +1,14 @@
-// pkm-drive-gateway: parse arguments and config, build the node, run, shut down cleanly.
+// pkm-drive-gateway: parse arguments and config, build the gateway over the CiA 402 backend,
+// run, shut down cleanly.
 //   pkm-drive-gateway --config FILE [--transport socketcan:can0|unix:PATH] [common arguments]
 
 #include <spdlog/spdlog.h>
 
-#include "drive_gateway_node.hpp"
+#include "drive_backend.hpp"
+#include "gateway_node.hpp"
 #include "pkm/canopen/can_config.hpp"
 #include "pkm/model/config_loader.hpp"
 #include "service_main.hpp"
-#include "sim_gateway_node.hpp"
 
 namespace {
 const pkm::svc::ServiceHelp kHelp{
@@ -22,11 +23,13 @@ int main(int argc, char** argv) {
   return pkm::svc::runService(
       "pkm-drive-gateway", kHelp, argc, argv, {"transport"}, [](const pkm::svc::ServiceArgs& a) {
         const auto mechanism = pkm::model::loadMechanism(a.config);
-        const auto cfg = pkm::svc::loadSimGatewayConfig(a.config);
+        const auto cfg = pkm::svc::loadGatewayConfig(a.config);
         const auto can = pkm::canopen::loadCanConfig(a.config, mechanism);
         const std::string spec =
             a.extra.contains("transport") ? a.extra.at("transport") : can.transport;
-        pkm::svc::DriveGatewayNode node(mechanism, cfg, can, spec, a);
+        pkm::svc::GatewayNode node(
+            {"pkm-drive-gateway", "drive-gateway"}, mechanism, cfg, a,
+            pkm::svc::makeDriveBackend(mechanism, cfg, can, spec, a.lockstep));
         spdlog::info("pkm-drive-gateway: {} mode, period {} ms, watchdog {} cycles, transport {}",
                      a.lockstep ? "lock-step" : "real-time", cfg.period * 1e3, cfg.watchdog_cycles,
                      spec);

@@ -1,10 +1,12 @@
-// pkm-sim-gateway: parse arguments and config, build the node, run, shut down cleanly.
+// pkm-sim-gateway: parse arguments and config, build the gateway over the plant backend, run,
+// shut down cleanly.
 
 #include <spdlog/spdlog.h>
 
+#include "gateway_node.hpp"
 #include "pkm/model/config_loader.hpp"
+#include "plant_backend.hpp"
 #include "service_main.hpp"
-#include "sim_gateway_node.hpp"
 
 namespace {
 const pkm::svc::ServiceHelp kHelp{
@@ -17,8 +19,9 @@ int main(int argc, char** argv) {
   return pkm::svc::runService(
       "pkm-sim-gateway", kHelp, argc, argv, {}, [](const pkm::svc::ServiceArgs& a) {
         const auto mechanism = pkm::model::loadMechanism(a.config);
-        const auto cfg = pkm::svc::loadSimGatewayConfig(a.config);
-        pkm::svc::SimGatewayNode node(mechanism, cfg, a);
+        const auto cfg = pkm::svc::loadGatewayConfig(a.config);
+        pkm::svc::GatewayNode node({"pkm-sim-gateway", "sim-gateway"}, mechanism, cfg, a,
+                                   pkm::svc::makePlantBackend(mechanism, cfg));
         spdlog::info("pkm-sim-gateway: {} mode, period {} ms, watchdog {} cycles",
                      a.lockstep ? "lock-step" : "real-time", cfg.period * 1e3, cfg.watchdog_cycles);
         const int rc = node.run(pkm::svc::stopFlag(), a.cycles);
