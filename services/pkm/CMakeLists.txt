@@ -10,15 +10,13 @@ target_link_libraries(pkm PRIVATE pkm_cli_common pkm::plot pkm::sim pkm::dynamic
 target_link_libraries(pkm PRIVATE pkm::closed_loop pkm::control_config)
 
 # The stack's commands (topics, echo, status, operator, trajectories, launch) over pkm::dds.
-# dds_discovery.cpp (builtin discovery listener) and dds_fastdds_workaround.cpp (a Fast DDS 2.9
-# crash) are the files that use Fast DDS directly.
 target_sources(pkm PRIVATE cmd_topics.cpp cmd_status.cpp cmd_operator.cpp cmd_trajectory.cpp
                            cmd_launch.cpp dds_topic_table.cpp dds_message_json.cpp
-                           dds_cli_options.cpp dds_commander.cpp dds_discovery.cpp
+                           dds_cli_options.cpp dds_commander.cpp
                            dds_tracking_recorder.cpp dds_stack_readiness.cpp launch_binaries.cpp
                            launch_children.cpp launch_demo.cpp dds_fastdds_workaround.cpp
                            dds_sanitizer_defaults.cpp)
-target_link_libraries(pkm PRIVATE pkm::dds fastrtps)
+target_link_libraries(pkm PRIVATE pkm::dds)
 
 # pkm record / replay / plot: MCAP files with the IDL text as each type's omgidl schema,
 # embedded from idl/pkm_msgs.idl into a header generated in the build tree.

@@ -6,9 +6,9 @@
 
 #include "cli_common.hpp"
 #include "dds_cli_options.hpp"
-#include "dds_discovery.hpp"
 #include "dds_message_json.hpp"
 #include "dds_topic_table.hpp"
+#include "pkm/dds/discovery.hpp"
 #include "pkm/dds/endpoint.hpp"
 
 namespace pkm::cli {
@@ -103,7 +103,8 @@ int runTopics(const std::vector<std::string>& argv) {
     return 0;
   }
   const auto duration = secondsOption(args, "duration", 1.0);
-  const DiscoverySnapshot snap = discover(participantOptions(args, "pkm-topics-live"), duration);
+  const dds::DiscoverySnapshot snap =
+      dds::discover(participantOptions(args, "pkm-topics-live"), duration);
   if (json) {
     Json parts = Json::array();
     for (const auto& p : snap.participants) {

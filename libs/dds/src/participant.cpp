@@ -1,4 +1,5 @@
 #include "pkm/dds/participant.hpp"
+#include "participant_qos.hpp"
 
 #include <arpa/inet.h>
 

@@ -11,7 +11,6 @@
 
 namespace eprosima::fastdds::dds {
 class DomainParticipant;
-class DomainParticipantQos;
 class Publisher;
 class Subscriber;
 class Topic;
@@ -103,21 +102,11 @@ SecuritySetting resolveSecurity(const ParticipantOptions& options);
 /// "DDS Security off: unsecured participant (no --security DIR, no $PKM_SECURITY)".
 std::string securityNotice(const ParticipantOptions& options);
 
-/// Applies the Discovery Server list of `options` (or the default one) to qos: for code that
-/// creates a raw Fast DDS participant. Returns the servers' descriptions and GUID prefixes
-/// (empty without a list). Throws DdsError on a malformed list.
+/// The Discovery Servers a participant was given: their descriptions and GUID prefixes.
 struct DiscoveryServerSetup {
   std::vector<std::string> descriptions;  ///< "server 0 at 169.254.1.2:11811"
   std::vector<std::string> prefixes;      ///< their GUID prefixes, as Fast DDS prints them
 };
-DiscoveryServerSetup applyDiscoveryServers(eprosima::fastdds::dds::DomainParticipantQos& qos,
-                                           const ParticipantOptions& options);
-
-/// Applies the DDS Security setting of `options` (resolveSecurity) to qos, after checking its
-/// files (checkSecurityFiles: throws DdsError with one line). For code that creates a raw
-/// Fast DDS participant. Returns the identity in force ("" : unsecured).
-std::string applySecurity(eprosima::fastdds::dds::DomainParticipantQos& qos,
-                          const ParticipantOptions& options);
 
 /// The default profiles file: $PKM_DDS_PROFILES, else deploy/dds/pkm-profiles.xml of the
 /// source tree this binary was built from.
@@ -133,7 +122,6 @@ class Participant {
   Participant(const Participant&) = delete;
   Participant& operator=(const Participant&) = delete;
 
-  eprosima::fastdds::dds::DomainParticipant* get() const { return participant_; }
   eprosima::fastdds::dds::Publisher* publisher() const { return publisher_; }
   eprosima::fastdds::dds::Subscriber* subscriber() const { return subscriber_; }
   const std::string& profilesFile() const { return profiles_file_; }

@@ -1,9 +1,6 @@
-// The one file of the command line that uses Fast DDS directly: pkm::dds has no discovery
-// listener, and `pkm topics --live` needs the builtin discovery of a participant.
+// The builtin discovery of a listening participant (SPDP / SEDP), for `pkm topics --live`.
 
-#include "dds_discovery.hpp"
-
-#include "dds_fastdds_workaround.hpp"
+#include "pkm/dds/discovery.hpp"
 
 #include <algorithm>
 #include <map>
@@ -19,9 +16,11 @@
 #include <fastdds/dds/domain/DomainParticipantListener.hpp>
 #include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>
 
+#include "participant_qos.hpp"
 #include "pkm/dds/participant.hpp"
+#include "pkm/dds/topics.hpp"
 
-namespace pkm::cli {
+namespace pkm::dds {
 
 namespace {
 
@@ -115,23 +114,23 @@ DiscoverySnapshot discover(const dds::ParticipantOptions& options,
   const std::string& profiles_file = options.profiles_file;
   // Fast DDS 2.9 builds a DynamicType from the TypeObject of every endpoint it discovers;
   // without the pkm types registered first that crashes inside TypeObjectFactory.
-  prebuildDdsTypes();
+  registerTypes();
   auto* factory = DomainParticipantFactory::get_instance();
   if (factory->load_XML_profiles_file(profiles_file) != ReturnCode_t::RETCODE_OK) {
-    throw dds::DdsError(profiles_file + ": the Fast DDS XML profiles do not load");
+    throw DdsError(profiles_file + ": the Fast DDS XML profiles do not load");
   }
   DomainParticipantQos qos;
   if (factory->get_participant_qos_from_profile("pkm_participant", qos) !=
       ReturnCode_t::RETCODE_OK) {
-    throw dds::DdsError(profiles_file + ": no participant profile 'pkm_participant'");
+    throw DdsError(profiles_file + ": no participant profile 'pkm_participant'");
   }
   qos.name(options.name);
-  dds::applyDiscoveryServers(qos, options);
-  dds::applySecurity(qos, options);
+  applyDiscoveryServers(qos, options);
+  applySecurity(qos, options);
   Listener listener;
   DomainParticipant* p =
       factory->create_participant(static_cast<DomainId_t>(options.domain), qos, &listener);
-  if (p == nullptr) throw dds::DdsError("cannot create the DDS participant");
+  if (p == nullptr) throw DdsError("cannot create the DDS participant");
   std::this_thread::sleep_for(duration);  // discovery runs on Fast DDS's threads
   p->set_listener(nullptr);
   factory->delete_participant(p);
@@ -153,4 +152,4 @@ DiscoverySnapshot discover(const dds::ParticipantOptions& options,
   return snap;
 }
 
-}  // namespace pkm::cli
+}  // namespace pkm::dds

@@ -1,6 +1,7 @@
 #pragma once
 // What is out there on a DDS domain: participants and their writers / readers, as seen by a
-// listening participant through the builtin discovery (SPDP / SEDP) for a while.
+// listening participant through the builtin discovery (SPDP / SEDP) for a while (`pkm topics
+// --live`).
 
 #include <chrono>
 #include <string>
@@ -8,7 +9,7 @@
 
 #include "pkm/dds/participant.hpp"
 
-namespace pkm::cli {
+namespace pkm::dds {
 
 struct DiscoveredParticipant {
   std::string name;
@@ -31,8 +32,8 @@ struct DiscoverySnapshot {
 
 /// Listens on the domain for `duration` with a participant made from the profiles file's
 /// participant profile (and options' Discovery Servers) and returns what it discovered (not
-/// itself). Throws dds::DdsError.
+/// itself). Throws DdsError.
 DiscoverySnapshot discover(const dds::ParticipantOptions& options,
                            std::chrono::milliseconds duration);
 
-}  // namespace pkm::cli
+}  // namespace pkm::dds
