@@ -52,7 +52,12 @@ Status ControlStep::step(const kin::ActuatorVector& qa, const TrajectorySample& 
                          kin::ActuatorVector& tau_a) noexcept {
   tau_a.setZero(tau_motion_.size());
   if (const Status s = estimator_.update(qa); s != Status::kOk) return s;
-  const EndEffectorState& est = estimator_.state();
+  return control(estimator_.state(), ref, tau_a);
+}
+
+Status ControlStep::control(const EndEffectorState& est, const TrajectorySample& ref,
+                            kin::ActuatorVector& tau_a) noexcept {
+  tau_a.setZero(tau_motion_.size());
   Status s = Status::kOk;
   switch (kind_) {
     case ControllerKind::kKinematic:

@@ -5,7 +5,8 @@
 //   encoders theta_a -> FK update (kin::refineForward from the last estimate) + observers
 //   -> controller (kinematic §4.1 | joint PD Fig. 9 | computed torque eq. 15)
 //   -> distribution (preload in null(G), eq. 4; drive limits) -> tau_a.
-// step() does not allocate and does not throw; it returns a Status. On a status for which
+// step() (and control(), the cycle without the estimator) does not allocate and does not
+// throw; it returns a Status. On a status for which
 // producedTorque() is false the output torque is zero.
 
 #include <Eigen/Core>
@@ -32,6 +33,11 @@ class ControlStep {
   /// One cycle. Real-time safe.
   Status step(const kin::ActuatorVector& qa, const TrajectorySample& ref,
               kin::ActuatorVector& tau_a) noexcept;
+  /// The cycle after the estimate: controller and distribution on an estimate made elsewhere
+  /// (the distributed stack's controller gets it from the estimator; exactState() completes
+  /// it). step() is the estimator update followed by this. Real-time safe.
+  Status control(const EndEffectorState& est, const TrajectorySample& ref,
+                 kin::ActuatorVector& tau_a) noexcept;
 
   ControllerKind kind() const { return kind_; }
   const kin::Geometry& geometry() const { return estimator_.geometry(); }
