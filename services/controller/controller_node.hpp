@@ -1,9 +1,11 @@
 #pragma once
 // pkm-controller: ee_state + trajectory -> drive_command. Computed torque (default, paper
-// eq. 15-16) or the kinematic controller (§4.1), preload and saturation handling by null-space
-// redistribution (libs/control). It obeys the supervisor: it runs only the trajectory the
-// supervisor accepted; HOLD decelerates to and holds the current point; ESTOP (and FAULT,
-// INIT) commands zero torque. In DEGRADED mode it distributes over the remaining drives.
+// eq. 15-16), the kinematic controller (§4.1) or joint PD (Fig. 9), preload and saturation
+// handling by null-space redistribution (libs/control). It obeys the supervisor: it runs only
+// the trajectory the supervisor accepted; HOLD decelerates to and holds the current point;
+// ESTOP (and FAULT, INIT) commands zero torque. In DEGRADED mode it distributes over the
+// remaining drives. The logic is ControllerCore's (services/common/controller_core.hpp,
+// ctl::ControlStep); the node reads the samples, calls the core and writes the command.
 
 #include <atomic>
 #include <memory>
@@ -16,7 +18,7 @@ namespace pkm::svc {
 
 class ControllerNode {
  public:
-  /// controller: "computed-torque" (default) or "kinematic".
+  /// controller: "computed-torque" (default), "kinematic" or "pd" (ctl::parseControllerKind).
   ControllerNode(const model::Mechanism& m, const std::string& config_path,
                  const std::string& controller, const ServiceArgs& args);
   ~ControllerNode();

@@ -8,9 +8,9 @@
 
 namespace {
 const pkm::svc::ServiceHelp kHelp{
-    "computed-torque (default) or kinematic control: ee_state, trajectory and\n"
+    "computed-torque (default), kinematic or joint PD control: ee_state, trajectory and\n"
     "supervisor_state in; drive_command and controller_status out",
-    "", "  --controller KIND      computed-torque (default) or kinematic\n"};
+    "", "  --controller KIND      computed-torque (default), kinematic or pd\n"};
 }  // namespace
 
 int main(int argc, char** argv) {

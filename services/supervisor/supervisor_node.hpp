@@ -6,6 +6,8 @@
 // trajectory against the active actuation's singular set before the controller may run it.
 // With a drive faulted it switches to the remaining actuators (DEGRADED) and their singular
 // curves (paper Example 2: two actuators leave singular curves in the workspace).
+// The rules are SupervisorCore's (services/common/supervisor_core.hpp); the node reads the
+// samples, calls the core, logs its notes and publishes its state.
 
 #include <atomic>
 #include <memory>
@@ -13,17 +15,9 @@
 
 #include "pkm/model/mechanism.hpp"
 #include "service_main.hpp"
+#include "supervisor_core.hpp"  // SupervisorConfig
 
 namespace pkm::svc {
-
-struct SupervisorConfig {
-  double sigma_warn = 2.0;           ///< rad/m: sigma_min(G^T) below this raises a warning
-  double sigma_hold = 1.0;           ///< rad/m: below this the supervisor holds
-  double residual_limit = 0.01;      ///< rad: encoder-consistency residual above this: ESTOP
-  double chain_margin = 0.05;        ///< min |sin(phi_i - theta_i)| (workspace limit): HOLD
-  double heartbeat_period = 0.1;     ///< s between supervisor_state heartbeats
-  double singularity_period = 0.01;  ///< s between singularity samples (100 Hz)
-};
 
 /// The `supervisor:` section (optional).
 SupervisorConfig loadSupervisorConfig(const std::string& path);

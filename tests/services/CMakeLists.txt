@@ -1,3 +1,28 @@
 add_executable(test_service_common test_service_common.cpp)
 target_link_libraries(test_service_common PRIVATE pkm::service GTest::gtest_main pkm_warnings)
 pkm_unit_test(test_service_common)
+
+# The pure cycle cores of the supervisor, controller and estimator, in-process (no DDS).
+add_executable(test_service_cores test_supervisor_core.cpp test_controller_core.cpp
+                                  test_estimator_core.cpp)
+target_include_directories(test_service_cores PRIVATE ${PROJECT_SOURCE_DIR}/tests/common)
+target_link_libraries(test_service_cores PRIVATE pkm::service_cores pkm::control_config
+                                                 pkm::singularity GTest::gtest_main pkm_warnings)
+target_compile_definitions(test_service_cores PRIVATE
+                           PKM_RIG_CONFIG="${PROJECT_SOURCE_DIR}/deploy/config/hkust-rig.yaml")
+pkm_unit_test(test_service_cores)
+
+# Their cycles do not allocate: its own binary, as the control step's (allocation_guard.hpp
+# replaces operator new / delete and wraps the C allocator).
+add_executable(test_service_cores_allocation test_service_cores_allocation.cpp
+                                             ${PROJECT_SOURCE_DIR}/tests/control/allocation_guard.cpp)
+target_include_directories(test_service_cores_allocation PRIVATE
+                           ${PROJECT_SOURCE_DIR}/tests/common ${PROJECT_SOURCE_DIR}/tests/control)
+target_link_libraries(test_service_cores_allocation PRIVATE pkm::service_cores pkm::control_config
+                                                            GTest::gtest_main pkm_warnings)
+target_link_options(test_service_cores_allocation PRIVATE
+                    -Wl,--wrap=malloc,--wrap=calloc,--wrap=realloc,--wrap=aligned_alloc
+                    -Wl,--wrap=posix_memalign)
+target_compile_definitions(test_service_cores_allocation PRIVATE
+                           PKM_RIG_CONFIG="${PROJECT_SOURCE_DIR}/deploy/config/hkust-rig.yaml")
+pkm_unit_test(test_service_cores_allocation)
