@@ -9,15 +9,21 @@ target_compile_definitions(test_control PRIVATE
                            PKM_RIG_CONFIG="${PROJECT_SOURCE_DIR}/deploy/config/hkust-rig.yaml")
 pkm_unit_test(test_control)
 
-# The no-allocation test: its own binary, because it replaces operator new / delete and wraps
-# the C allocator (allocation_guard.hpp).
-add_executable(test_control_allocation test_control_step_allocation.cpp allocation_guard.cpp)
-target_include_directories(test_control_allocation PRIVATE ${PROJECT_SOURCE_DIR}/tests/common)
-target_link_libraries(test_control_allocation PRIVATE pkm::control pkm::kinematics pkm::model
-                                                      GTest::gtest_main pkm_warnings)
-target_link_options(test_control_allocation PRIVATE
+# The allocation guard (allocation_guard.hpp): a binary that links it replaces operator new /
+# delete and wraps the C allocator, so every no-allocation test is its own binary.
+add_library(pkm_allocation_guard OBJECT allocation_guard.cpp)
+target_include_directories(pkm_allocation_guard PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(pkm_allocation_guard PRIVATE pkm_warnings)
+target_link_options(pkm_allocation_guard INTERFACE
                     -Wl,--wrap=malloc,--wrap=calloc,--wrap=realloc,--wrap=aligned_alloc
                     -Wl,--wrap=posix_memalign)
+
+# The no-allocation test of one control step.
+add_executable(test_control_allocation test_control_step_allocation.cpp)
+target_include_directories(test_control_allocation PRIVATE ${PROJECT_SOURCE_DIR}/tests/common)
+target_link_libraries(test_control_allocation PRIVATE pkm_allocation_guard pkm::control
+                                                      pkm::kinematics pkm::model
+                                                      GTest::gtest_main pkm_warnings)
 target_compile_definitions(test_control_allocation PRIVATE
                            PKM_RIG_CONFIG="${PROJECT_SOURCE_DIR}/deploy/config/hkust-rig.yaml")
 pkm_unit_test(test_control_allocation)

@@ -12,17 +12,12 @@ target_compile_definitions(test_service_cores PRIVATE
                            PKM_RIG_CONFIG="${PROJECT_SOURCE_DIR}/deploy/config/hkust-rig.yaml")
 pkm_unit_test(test_service_cores)
 
-# Their cycles do not allocate: its own binary, as the control step's (allocation_guard.hpp
-# replaces operator new / delete and wraps the C allocator).
-add_executable(test_service_cores_allocation test_service_cores_allocation.cpp
-                                             ${PROJECT_SOURCE_DIR}/tests/control/allocation_guard.cpp)
-target_include_directories(test_service_cores_allocation PRIVATE
-                           ${PROJECT_SOURCE_DIR}/tests/common ${PROJECT_SOURCE_DIR}/tests/control)
-target_link_libraries(test_service_cores_allocation PRIVATE pkm::service_cores pkm::control_config
+# Their cycles do not allocate (the allocation guard of tests/control).
+add_executable(test_service_cores_allocation test_service_cores_allocation.cpp)
+target_include_directories(test_service_cores_allocation PRIVATE ${PROJECT_SOURCE_DIR}/tests/common)
+target_link_libraries(test_service_cores_allocation PRIVATE pkm_allocation_guard
+                                                            pkm::service_cores pkm::control_config
                                                             GTest::gtest_main pkm_warnings)
-target_link_options(test_service_cores_allocation PRIVATE
-                    -Wl,--wrap=malloc,--wrap=calloc,--wrap=realloc,--wrap=aligned_alloc
-                    -Wl,--wrap=posix_memalign)
 target_compile_definitions(test_service_cores_allocation PRIVATE
                            PKM_RIG_CONFIG="${PROJECT_SOURCE_DIR}/deploy/config/hkust-rig.yaml")
 pkm_unit_test(test_service_cores_allocation)
