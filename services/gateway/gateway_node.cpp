@@ -127,6 +127,7 @@ struct GatewayNode::Impl {
     ds.latency_max_us(latency.histogram().max());
     ds.late_cycles(late_cycles);
     writeLastRejection(guard, ds);
+    ds.last_command_cycle(last_command_cycle);
     backend->statusMessage(gate, reason, ds);
     status_writer.write(ds);
   }

@@ -89,7 +89,8 @@ Json toJson(const msg::DriveStatus& s) {
           {"message", s.message().to_string()},
           {"last_rejection", s.last_rejection().to_string()},
           {"last_rejected_command_cycle", s.last_rejected_command_cycle()},
-          {"last_rejection_cycle", s.last_rejection_cycle()}};
+          {"last_rejection_cycle", s.last_rejection_cycle()},
+          {"last_command_cycle", s.last_command_cycle()}};
 }
 
 Json toJson(const msg::Trajectory& s) {

@@ -267,6 +267,7 @@ static void print_drive_status(FILE* o, const void* p) {
   f_str(o, &f, "last_rejection", m->last_rejection);
   f_u64(o, &f, "last_rejected_command_cycle", m->last_rejected_command_cycle);
   f_u64(o, &f, "last_rejection_cycle", m->last_rejection_cycle);
+  f_u64(o, &f, "last_command_cycle", m->last_command_cycle);
 }
 
 static void print_trajectory(FILE* o, const void* p) {

@@ -227,9 +227,15 @@ TEST_F(GatewayNodeTest, TheNodesRulesOverARecordingBackend) {
     for (int i = 0; i < 500 && !fault_status; ++i) {
       msg::DriveStatus ds;
       while (ds_reader.take(ds)) {
-        fault_status =
-            fault_status || (ds.fault_code().size() == 3 && ds.fault_code()[1] == 0x1234u &&
-                             ds.state()[1] == msg::DRIVE_FAULT);
+        if (!fault_status && ds.fault_code().size() == 3 && ds.fault_code()[1] == 0x1234u &&
+            ds.state()[1] == msg::DRIVE_FAULT) {
+          fault_status = true;
+          // The cycle of the newest command it had accepted: one this test sent after the
+          // fault, the command for the cycle before the status's.
+          EXPECT_GE(ds.last_command_cycle(), resumed + 5);
+          EXPECT_EQ(ds.last_command_cycle() + 1, ds.cycle());
+          EXPECT_EQ(sent.count(ds.last_command_cycle()), 1u);
+        }
       }
       if (!fault_status) ds_reader.wait(10ms);
     }

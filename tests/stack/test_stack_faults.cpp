@@ -42,25 +42,29 @@ TEST(StackFaults, KilledControllerIsCaughtByTheWatchdogAndTheStackRecovers) {
   Stack stack;
   stack.startAll();
   bringUpAndRun(stack, 11, 30.0);
-  // Drain what came so far, then kill.
-  msg::DriveCommand cmd;
-  std::uint64_t last_command = 0;
-  while (stack.drive_command->take(cmd)) last_command = std::max(last_command, cmd.stamp().cycle());
-  stack.kill9("controller");
-  while (stack.drive_command->take(cmd)) last_command = std::max(last_command, cmd.stamp().cycle());
-  ASSERT_GT(last_command, 0u);
-  // The first joint_state with zero torque after the last command.
+  // The newest cycle so far (older samples, from before the circle, had zero torque too).
   msg::JointState js;
+  std::uint64_t before_kill = 0;
+  while (stack.joint_state->take(js)) before_kill = std::max(before_kill, js.stamp().cycle());
+  stack.kill9("controller");
+  // The first joint_state with zero torque after the kill.
   ASSERT_TRUE(stack.waitFor<msg::JointState>(
       *stack.joint_state,
-      [&](const auto& j) { return j.stamp().cycle() > last_command && allZero(j); }, 30s, &js))
+      [&](const auto& j) { return j.stamp().cycle() > before_kill && allZero(j); }, 30s, &js))
       << stack.logs();
-  // A command the controller wrote just before it died may reach this reader only now (the
-  // cycles since took the lock-step timeout each): count from the newest one there was.
-  while (stack.drive_command->take(cmd)) last_command = std::max(last_command, cmd.stamp().cycle());
+  // Counted from what the gateway itself accepted, not from what this test's (best-effort)
+  // reader happened to see: drive_status carries the cycle of the newest command it accepted.
+  // Any status from the zero-torque cycle on was published after the controller's last one.
+  msg::DriveStatus ds;
+  ASSERT_TRUE(stack.waitFor<msg::DriveStatus>(
+      *stack.drive_status, [&](const auto& d) { return d.cycle() >= js.stamp().cycle(); }, 30s,
+      &ds))
+      << stack.logs();
+  const std::uint64_t last_command = ds.last_command_cycle();
+  ASSERT_GT(last_command, 0u);
   ASSERT_LT(last_command, js.stamp().cycle());
   const std::uint64_t cycles = js.stamp().cycle() - last_command;
-  std::printf("watchdog: zero torque %llu cycles after the last command\n",
+  std::printf("watchdog: zero torque %llu cycles after the last accepted command\n",
               static_cast<unsigned long long>(cycles));
   // 5 cycles of watchdog plus the one-cycle application delay of the design.
   EXPECT_LE(cycles, 5u + 1u);

@@ -31,3 +31,6 @@ string<=128 message
 string<=32 last_rejection
 uint64 last_rejected_command_cycle
 uint64 last_rejection_cycle
+# The cycle (of the joint_state it was computed from) of the newest drive_command the gateway
+# accepted; 0: none yet.
+uint64 last_command_cycle
