@@ -19,6 +19,7 @@
 #include <fastdds/dds/subscriber/qos/DataReaderQos.hpp>
 #include <fastdds/dds/topic/Topic.hpp>
 #include <fastdds/dds/topic/TypeSupport.hpp>
+#include <fastdds/statistics/dds/domain/DomainParticipant.hpp>
 #include <fastdds/statistics/topic_names.hpp>
 
 #include "pkm/dds/security.hpp"
@@ -222,19 +223,44 @@ bool statisticsFrom(bool requested) {
 // Fast DDS statistics (what Fast DDS Monitor shows): the participant property
 // "fastdds.statistics" names the statistics DataWriters to create, ';'-separated. All of them:
 // latencies, throughput, sent / lost / resent data, protocol counters, discovery.
+constexpr const char* kStatisticsTopics[] = {
+    eprosima::fastdds::statistics::HISTORY_LATENCY_TOPIC,
+    eprosima::fastdds::statistics::NETWORK_LATENCY_TOPIC,
+    eprosima::fastdds::statistics::PUBLICATION_THROUGHPUT_TOPIC,
+    eprosima::fastdds::statistics::SUBSCRIPTION_THROUGHPUT_TOPIC,
+    eprosima::fastdds::statistics::RTPS_SENT_TOPIC,
+    eprosima::fastdds::statistics::RTPS_LOST_TOPIC,
+    eprosima::fastdds::statistics::RESENT_DATAS_TOPIC,
+    eprosima::fastdds::statistics::HEARTBEAT_COUNT_TOPIC,
+    eprosima::fastdds::statistics::ACKNACK_COUNT_TOPIC,
+    eprosima::fastdds::statistics::NACKFRAG_COUNT_TOPIC,
+    eprosima::fastdds::statistics::GAP_COUNT_TOPIC,
+    eprosima::fastdds::statistics::DATA_COUNT_TOPIC,
+    eprosima::fastdds::statistics::PDP_PACKETS_TOPIC,
+    eprosima::fastdds::statistics::EDP_PACKETS_TOPIC,
+    eprosima::fastdds::statistics::DISCOVERY_TOPIC,
+    eprosima::fastdds::statistics::SAMPLE_DATAS_TOPIC,
+    eprosima::fastdds::statistics::PHYSICAL_DATA_TOPIC};
+
 void enableStatistics(DomainParticipantQos& qos) {
-  namespace st = eprosima::fastdds::statistics;
   std::string topics;
-  for (const char* t :
-       {st::HISTORY_LATENCY_TOPIC, st::NETWORK_LATENCY_TOPIC, st::PUBLICATION_THROUGHPUT_TOPIC,
-        st::SUBSCRIPTION_THROUGHPUT_TOPIC, st::RTPS_SENT_TOPIC, st::RTPS_LOST_TOPIC,
-        st::RESENT_DATAS_TOPIC, st::HEARTBEAT_COUNT_TOPIC, st::ACKNACK_COUNT_TOPIC,
-        st::NACKFRAG_COUNT_TOPIC, st::GAP_COUNT_TOPIC, st::DATA_COUNT_TOPIC, st::PDP_PACKETS_TOPIC,
-        st::EDP_PACKETS_TOPIC, st::DISCOVERY_TOPIC, st::SAMPLE_DATAS_TOPIC,
-        st::PHYSICAL_DATA_TOPIC}) {
-    topics += (topics.empty() ? "" : ";") + std::string(t);
-  }
+  for (const char* t : kStatisticsTopics) topics += (topics.empty() ? "" : ";") + std::string(t);
   qos.properties().properties().emplace_back("fastdds.statistics", topics);
+}
+
+// Fast DDS 2.9's DomainParticipant::delete_contained_entities() deletes the statistics
+// DataWriters with the rest of the builtin publisher but leaves them in the participant's
+// statistics listener: the endpoint removals it announces next count an EDP packet, and the
+// listener writes that count to the freed EDP-packets DataWriter (a use after free: SIGSEGV
+// in DataWriterImpl::write under StatisticsParticipantImpl::on_edp_packet, a std::system_error
+// "Invalid argument" from a freed mutex, or a hang on one). disable_statistics_datawriter()
+// unhooks each writer from the listener before deleting it (what Fast DDS itself does since
+// eProsima/Fast-DDS#4891). Also covers writers that Fast DDS's FASTDDS_STATISTICS variable
+// created. A participant without statistics writers: each call finds nothing and returns.
+void disableStatistics(eprosima::fastdds::dds::DomainParticipant* participant) {
+  auto* stats = eprosima::fastdds::statistics::dds::DomainParticipant::narrow(participant);
+  if (stats == nullptr) return;
+  for (const char* t : kStatisticsTopics) stats->disable_statistics_datawriter(t);
 }
 }  // namespace
 
@@ -301,6 +327,7 @@ Participant::Participant(const ParticipantOptions& options)
 
 Participant::~Participant() {
   if (participant_ != nullptr) {
+    disableStatistics(participant_);  // first: see disableStatistics
     participant_->delete_contained_entities();
     DomainParticipantFactory::get_instance()->delete_participant(participant_);
   }
