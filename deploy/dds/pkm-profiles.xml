@@ -317,10 +317,23 @@
          lives 10 ms, less than a heartbeat -> ACKNACK -> DATA round trip (5 + 5 ms response
          delays and the load), so the 1 kHz topics' latencies reached a monitor in some runs
          only (15 of 18 here). Keep-last 100 (100 ms at 1 kHz) and a heartbeat a second; still
-         pull mode, so that a monitor receives at most 100 samples per pair and heartbeat, and
-         a stack without a monitor sends nothing. No data-sharing (see the transports). -->
+         pull mode, so that a reliable monitor receives at most 100 samples per pair and
+         heartbeat, and a stack without a monitor sends nothing (a best-effort monitor is sent
+         every sample as it is written, pull mode or not). Up to 64 pairs per writer: Fast DDS's
+         default of 10 instances drops every pair after the tenth for good (a pair is never
+         disposed; every pkm command that writes operator_command or trajectory adds one to the
+         supervisor's). A reliable monitor that matches late does not reach the 1 kHz pairs (see
+         tests/interop/statistics_monitor.hpp). No data-sharing (see the transports). -->
     <data_writer profile_name="GENERIC_STATISTICS_PROFILE">
-      <topic><historyQos><kind>KEEP_LAST</kind><depth>100</depth></historyQos></topic>
+      <topic>
+        <historyQos><kind>KEEP_LAST</kind><depth>100</depth></historyQos>
+        <resourceLimitsQos>
+          <max_samples>6400</max_samples>
+          <max_instances>64</max_instances>
+          <max_samples_per_instance>100</max_samples_per_instance>
+          <allocated_samples>100</allocated_samples>
+        </resourceLimitsQos>
+      </topic>
       <qos>
         <data_sharing><kind>OFF</kind></data_sharing>
         <reliability><kind>RELIABLE</kind></reliability>

@@ -67,9 +67,16 @@ target_compile_definitions(test_dds_statistics PRIVATE
     PKM_ESTIMATOR="$<TARGET_FILE:pkm-estimator>"
     PKM_CONTROLLER="$<TARGET_FILE:pkm-controller>"
     PKM_SUPERVISOR="$<TARGET_FILE:pkm-supervisor>")
-# Built, not registered: it passed 20 of 20 runs by hand, then failed once in CI (lock-step:
-# no history latency of pkm/drive_command within its deadline, the other pairs reported). Run
-# it by hand: build/tests/interop/test_dds_statistics (issue 13's note).
+# A statistics monitor as a process of its own (measurements: what a monitor attached costs).
+add_executable(statistics_monitor statistics_monitor.cpp)
+add_dependencies(statistics_monitor pkm_statistics_headers)
+target_include_directories(statistics_monitor SYSTEM PRIVATE ${PKM_STATISTICS_OUT})
+target_link_libraries(statistics_monitor PRIVATE fastrtps fastcdr pkm_warnings)
+target_compile_definitions(statistics_monitor PRIVATE
+    PKM_PROFILES="${PROJECT_SOURCE_DIR}/deploy/dds/pkm-profiles.xml")
+# About 2 s for both modes (the stack starts twice). It failed once in CI with a reliable
+# reader (statistics_monitor.hpp: why the monitor's readers are best effort).
+gtest_discover_tests(test_dds_statistics PROPERTIES LABELS integration RUN_SERIAL TRUE TIMEOUT 120)
 
 # ROS 2 names (--ros2-names): the ROS 2 interface package idl/ros2/pkm as a ROS 2 user builds
 # it, without ROS 2: Debian's `rosidl translate --to idl` (rosidl-tools) turns the .msg files
