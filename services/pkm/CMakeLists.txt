@@ -25,6 +25,18 @@ target_link_libraries(pkm PRIVATE pkm::dds fastrtps)
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/idl/pkm_msgs.idl)
 file(READ ${PROJECT_SOURCE_DIR}/idl/pkm_msgs.idl PKM_IDL_TEXT)
 configure_file(pkm_idl_text.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/generated/pkm_idl_text.hpp @ONLY)
+# With ROS 2 names, the ros2msg schemas (what rosbag2 and Foxglove decode ROS 2 messages by):
+# the .msg files of the interface package idl/ros2/pkm, embedded the same way.
+file(GLOB PKM_ROS2_MSG_FILES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/idl/ros2/pkm/msg/*.msg)
+set(PKM_ROS2_MSG_ENTRIES "")
+foreach(f ${PKM_ROS2_MSG_FILES})
+  get_filename_component(m ${f} NAME_WE)
+  set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${f})
+  file(READ ${f} text)
+  string(APPEND PKM_ROS2_MSG_ENTRIES "    {\"${m}\", R\"pkm_msg(${text})pkm_msg\"},\n")
+endforeach()
+configure_file(pkm_ros2_msg_text.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/generated/pkm_ros2_msg_text.hpp
+               @ONLY)
 target_include_directories(pkm PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_sources(pkm PRIVATE cmd_record.cpp cmd_replay.cpp cmd_plot.cpp mcap_recording.cpp)
 target_link_libraries(pkm PRIVATE pkm::mcap)

@@ -35,7 +35,10 @@ extern const char* const kRecordHelp =
     "log_time = when pkm record received it, publish_time = the writer's source timestamp\n"
     "(both ns since the Unix epoch). Uncompressed chunks (128 KiB, or what came in a second),\n"
     "each with its message indexes; a summary (schemas, channels, statistics, chunk index)\n"
-    "so that readers can seek.\n"
+    "so that readers can seek. With ROS 2 names (--ros2-names, PKM_ROS2_NAMES=1), as rosbag2\n"
+    "records: one ros2msg schema per message of the ROS 2 interface package idl/ros2/pkm\n"
+    "(pkm/msg/EndEffectorState: its .msg text and those it uses), channels named as ROS 2\n"
+    "topics (/pkm/ee_state), the same CDR.\n"
     "A progress line goes to stderr once a second. Ctrl-C / SIGTERM (or --duration) finish the\n"
     "file. If writing fails (disk full, file-size limit), pkm record stops with an error and\n"
     "exit 1, and the file is finished with the chunks that fitted (a valid MCAP file).\n"
@@ -47,8 +50,8 @@ extern const char* const kRecordHelp =
     "  --topics LIST     comma-separated topics (joint_state or pkm/joint_state; see pkm topics)\n"
     "  --lockstep        the stack runs in lock-step (noted in the file; the readers match\n"
     "                    either way)\n"
-    "  --domain N, --dds-profiles FILE, --dds-participant P, --discovery-server LIST\n"
-    "                    as for pkm status\n";
+    "  --domain N, --dds-profiles FILE, --dds-participant P, --discovery-server LIST,\n"
+    "  --ros2-names      as for pkm status\n";
 
 namespace {
 
@@ -115,7 +118,7 @@ std::string megabytes(std::uint64_t bytes) {
 }  // namespace
 
 int runRecord(const std::vector<std::string>& argv) {
-  const Args args(argv, {"lockstep"}, ddsValueOptions({"out", "duration", "topics"}));
+  const Args args(argv, ddsFlags({"lockstep"}), ddsValueOptions({"out", "duration", "topics"}));
   if (!args.has("out")) throw UsageError("--out FILE is required");
   const std::string out = args.get("out");
   const bool has_duration = args.has("duration");
@@ -164,12 +167,23 @@ int runRecord(const std::vector<std::string>& argv) {
             ++received;
           });
       // The omgidl schema is named by the IDL's full type name (what the IDL text defines);
-      // the channel by the topic and type names the participant uses on the wire.
+      // the channel by the topic and type names the participant uses on the wire. With ROS 2
+      // names, as rosbag2 records: the ros2msg schema of the interface package's message
+      // (pkm/msg/EndEffectorState) and the ROS 2 topic name (/pkm/ee_state).
       auto it = schema_ids.find(t.type);
       if (it == schema_ids.end()) {
-        it = schema_ids.emplace(t.type, writer->addSchema(t.type, "omgidl", pkmIdlText())).first;
+        std::uint16_t id = 0;
+        if (participant.ros2Names()) {
+          const Ros2MsgSchema ros2 = ros2MsgSchema(t.type);
+          id = writer->addSchema(ros2.name, "ros2msg", ros2.text);
+        } else {
+          id = writer->addSchema(t.type, "omgidl", pkmIdlText());
+        }
+        it = schema_ids.emplace(t.type, id).first;
       }
-      writer->addChannel(it->second, reader->topicName(), "cdr",
+      writer->addChannel(it->second,
+                         participant.ros2Names() ? ros2ChannelTopic(t.name) : reader->topicName(),
+                         "cdr",
                          {{kMetaPkmTopic, t.name},
                           {kMetaDdsType, reader->typeName()},
                           {kMetaQosProfile, profile},

@@ -33,8 +33,9 @@ extern const char* const kReplayHelp =
     "  --wait-readers S  before the first sample, wait up to S seconds (default 1) until every\n"
     "                    replayed topic has a matched reader\n"
     "  --lockstep        the cyclic topics' lock-step writer profiles\n"
-    "  --domain N, --dds-profiles FILE, --dds-participant P, --discovery-server LIST\n"
-    "                    as for pkm status\n";
+    "  --domain N, --dds-profiles FILE, --dds-participant P, --discovery-server LIST,\n"
+    "  --ros2-names      as for pkm status (a recording made with or without ROS 2 names\n"
+    "                    replays under either)\n";
 
 namespace {
 
@@ -49,7 +50,7 @@ int runReplay(const std::vector<std::string>& argv_in) {
   std::vector<std::string> argv = argv_in;
   const std::set<std::string> values = ddsValueOptions({"rate", "topics", "wait-readers"});
   const auto words = takePositionals(argv, values);
-  const Args args(argv, {"lockstep"}, values);
+  const Args args(argv, ddsFlags({"lockstep"}), values);
   if (words.size() != 1) throw UsageError("give exactly one recording (RUN.mcap)");
   const double rate = args.number("rate", 1.0);
   if (!(rate > 0.0)) throw UsageError("--rate must be positive");

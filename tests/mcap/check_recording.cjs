@@ -1,9 +1,11 @@
 // Judges pkm's MCAP files with readers nobody in pkm wrote: @mcap/core (indexed reader with the
 // summary and chunk CRCs, stream reader, Foxglove's CRC-32 for the data section) and
-// @foxglove/omgidl-serialization (decodes each sample with the schema stored in the file).
+// @foxglove/omgidl-serialization or, for ros2msg schemas, @foxglove/rosmsg with
+// @foxglove/rosmsg2-serialization (decode each sample with the schema stored in the file).
 //
 //   node check_recording.cjs verify FILE              exit 0 if valid; prints a summary line
 //   node check_recording.cjs decode FILE TOPIC        one JSON line per sample of TOPIC
+//   node check_recording.cjs schemas FILE             "topic encoding name" of each channel's schema
 //   node check_recording.cjs span FILE TOPIC          seconds from TOPIC's first to last log_time
 //   node check_recording.cjs count FILE [TOPIC]       number of samples (of TOPIC)
 //   node check_recording.cjs compare FILE TOPIC ECHO  the recording's samples of TOPIC equal,
@@ -20,6 +22,8 @@ const { McapIndexedReader, McapStreamReader, McapWriter, TempBuffer } = mod("@mc
 const { parseIDL } = mod("@foxglove/omgidl-parser");
 const { MessageReader } = mod("@foxglove/omgidl-serialization");
 const { crc32 } = mod("@foxglove/crc");
+const { parse: parseRosMsg } = mod("@foxglove/rosmsg");
+const { MessageReader: Ros2MessageReader } = mod("@foxglove/rosmsg2-serialization");
 
 function fail(msg) {
   console.error(`check_recording: ${msg}`);
@@ -81,13 +85,17 @@ function plain(v) {
   return v;
 }
 
+// omgidl: @foxglove/omgidl-serialization with the IDL text; ros2msg (pkm record --ros2-names):
+// @foxglove/rosmsg parses the .msg text (its dependencies after the "MSG: pkg/Type" lines) as
+// ROS 2 does, @foxglove/rosmsg2-serialization reads the CDR as a ROS 2 message.
 function decoder(rec, channelId) {
   const ch = rec.channels.get(channelId);
   const schema = rec.schemas.get(ch.schemaId);
-  if (schema.encoding !== "omgidl") fail(`channel ${ch.topic}: schema encoding ${schema.encoding}`);
   if (ch.messageEncoding !== "cdr") fail(`channel ${ch.topic}: message encoding ${ch.messageEncoding}`);
-  const idl = new TextDecoder().decode(schema.data);
-  return new MessageReader(schema.name, parseIDL(idl));
+  const text = new TextDecoder().decode(schema.data);
+  if (schema.encoding === "ros2msg") return new Ros2MessageReader(parseRosMsg(text, { ros2: true }));
+  if (schema.encoding !== "omgidl") fail(`channel ${ch.topic}: schema encoding ${schema.encoding}`);
+  return new MessageReader(schema.name, parseIDL(text));
 }
 
 function samplesOf(rec, topic) {
@@ -160,6 +168,14 @@ async function main() {
     }
     console.log(`${file}: valid MCAP (library '${rec.indexed.header.library}'), ${rec.messages.length} messages, ` +
       `${rec.indexed.chunkIndexes.length} chunks, data CRC ${rec.crc}, ${decoded} samples decoded; channels ${topics.join(" ")}`);
+    return;
+  }
+  if (cmd === "schemas") {
+    // One line per channel: topic, schema encoding, schema name.
+    for (const c of rec.channels.values()) {
+      const schema = rec.schemas.get(c.schemaId);
+      console.log(`${c.topic} ${schema.encoding} ${schema.name}`);
+    }
     return;
   }
   if (cmd === "span") {

@@ -7,6 +7,8 @@
 #     a second recorder under a file-size limit (ulimit -f: write() fails with EFBIG, as on a
 #     full disk with ENOSPC) fails with one clear line and leaves a valid MCAP file; pkm plot
 #     draws its four PNGs.
+#  1d. the same under ROS 2 names (--ros2-names): ros2msg schemas, every sample decoded by
+#     @foxglove/rosmsg2-serialization from them, ee_state and drive_command equal pkm echo's.
 #  2. pkm replay of the recording's ee_state (at half speed) is received by pkm echo, every
 #     sample equal, in about the recorded time over the rate.
 #  3. Bad input: replay of a truncated, a corrupt, a foreign (valid MCAP by @mcap/core, not
@@ -128,6 +130,35 @@ done
 
 # Rate 0.5: half the recorded pace (about 500 samples/s, best-effort), so that a loaded machine
 # does not make pkm echo miss some, and the rate is seen to scale the timing.
+echo "== 1d. ROS 2 names: ros2msg schemas, decoded as ROS 2 messages"
+# pkm record --ros2-names over a lock-step demo under ROS 2 names: every channel has the
+# ros2msg schema of its message (pkm/msg/...), every sample decodes with @foxglove/rosmsg2-
+# serialization from that schema alone, and ee_state / drive_command equal pkm echo's.
+ros2=(--ros2-names "${dds[@]}")
+"$pkm" record --out "$tmp/ros2.mcap" --lockstep "${ros2[@]}" >"$tmp/r2rec.out" 2>"$tmp/r2rec.err" &
+rec2=$!
+"$pkm" echo ee_state --json "${ros2[@]}" >"$tmp/r2ee.jsonl" 2>"$tmp/r2ee.err" &
+echo_ee2=$!
+"$pkm" echo drive_command --json "${ros2[@]}" >"$tmp/r2cmd.jsonl" 2>"$tmp/r2cmd.err" &
+echo_cmd2=$!
+pids+=("$rec2" "$echo_ee2" "$echo_cmd2")
+wait_for 20 has_line "$tmp/r2rec.err" "pkm record: recording" || fail "pkm record --ros2-names did not start: $(cat "$tmp/r2rec.err")"
+timeout 180 "$pkm" launch sim --lockstep "${ros2[@]}" --demo --demo-duration 1 --out "$tmp/r2demo" \
+  >"$tmp/r2launch.out" 2>&1 || fail "pkm launch sim --lockstep --ros2-names --demo failed: $(tail -5 "$tmp/r2launch.out")"
+kill -INT "$echo_ee2" "$echo_cmd2"
+wait_for 20 gone "$echo_ee2" && wait_for 20 gone "$echo_cmd2" || fail "pkm echo --ros2-names did not stop on SIGINT"
+kill -INT "$rec2"
+wait_for 30 gone "$rec2" || fail "pkm record --ros2-names did not stop on SIGINT"
+[[ $(status_of "$rec2") == 0 ]] || fail "pkm record --ros2-names exited non-zero: $(cat "$tmp/r2rec.err")"
+check verify "$tmp/ros2.mcap" || fail "the ROS 2 recording is not valid MCAP or does not decode"
+check schemas "$tmp/ros2.mcap" >"$tmp/r2schemas.txt"
+cat "$tmp/r2schemas.txt"
+[[ $(wc -l <"$tmp/r2schemas.txt") == 9 ]] && ! grep -v -q "^/pkm/[a-z_]* ros2msg pkm/msg/[A-Za-z]*$" "$tmp/r2schemas.txt" ||
+  fail "not every channel of the ROS 2 recording is /pkm/... with a ros2msg schema pkm/msg/..."
+check compare "$tmp/ros2.mcap" pkm/ee_state "$tmp/r2ee.jsonl" || fail "ROS 2 recording and pkm echo differ (ee_state)"
+check compare "$tmp/ros2.mcap" pkm/drive_command "$tmp/r2cmd.jsonl" || fail "ROS 2 recording and pkm echo differ (drive_command)"
+"$pkm" plot "$tmp/ros2.mcap" --out "$tmp/r2plots" >/dev/null || fail "pkm plot does not read the ROS 2 recording"
+
 echo "== 2. replay ee_state at rate 0.5 into pkm echo"
 "$pkm" echo ee_state --json "${dds[@]}" >"$tmp/replayed.jsonl" 2>"$tmp/replayed.err" &
 echo_rp=$!
