@@ -109,6 +109,12 @@ class StatisticsMonitor : public eprosima::fastdds::dds::DomainParticipantListen
       add<st::SampleIdentityCountPubSubType>(st::SAMPLE_DATAS_TOPIC);
       add<st::PhysicalDataPubSubType>(st::PHYSICAL_DATA_TOPIC);
     }
+    // The readers last: their listener (this) reads types_, complete from here on.
+    for (fdds::Topic* topic : topics_) {
+      if (subscriber_->create_datareader(topic, readerQos(), this) == nullptr) {
+        error_ += " no reader of " + topic->get_name();
+      }
+    }
   }
   ~StatisticsMonitor() override {
     if (participant_ == nullptr) return;
@@ -187,12 +193,13 @@ class StatisticsMonitor : public eprosima::fastdds::dds::DomainParticipantListen
       return;
     }
     // Any other statistics topic: counted, not kept (a loan-free take into scratch memory).
-    void* scratch = types_.at(topic)->createData();
+    const stmon::fdds::TypeSupport& type = types_.at(topic);
+    void* scratch = type->createData();
     long n = 0;
     while (reader->take_next_sample(scratch, &info) == stmon::ReturnCode::RETCODE_OK) {
       if (info.valid_data) ++n;
     }
-    types_.at(topic)->deleteData(scratch);
+    type->deleteData(scratch);
     std::lock_guard<std::mutex> lock(mutex_);
     counts_[topic] += n;
   }
@@ -201,31 +208,39 @@ class StatisticsMonitor : public eprosima::fastdds::dds::DomainParticipantListen
   template <typename PubSubType>
   void add(const char* topic_name) {
     namespace fdds = stmon::fdds;
-    auto* type = new PubSubType();
-    fdds::TypeSupport support(type);
-    types_[topic_name] = type;
+    // One TypeSupport per type name, kept here: several topics share a type (EntityCount),
+    // and register_type() keeps only the first support of a name.
+    fdds::TypeSupport support(new PubSubType());
+    for (const auto& [topic, known] : types_) {
+      if (known.get_type_name() == support.get_type_name()) support = known;
+    }
+    types_.emplace(topic_name, support);
     if (support.register_type(participant_) != stmon::ReturnCode::RETCODE_OK) {
       error_ += std::string(" cannot register the type of ") + topic_name;
       return;
     }
     fdds::Topic* topic =
         participant_->create_topic(topic_name, support.get_type_name(), fdds::TOPIC_QOS_DEFAULT);
-    fdds::DataReader* r =
-        topic == nullptr ? nullptr : subscriber_->create_datareader(topic, readerQos(), this);
-    if (r == nullptr) error_ += std::string(" no reader of ") + topic_name;
+    if (topic == nullptr) {
+      error_ += std::string(" no topic ") + topic_name;
+      return;
+    }
+    topics_.push_back(topic);
   }
 
   // Best effort by default. The statistics writers (pull mode, keep-last per writer -> reader
-  // pair) send a reliable reader only what it requests after a heartbeat, and a reliable
-  // reader delivers in order: from the heartbeat's first sequence number, the oldest sample
-  // the writer keeps, which is the oldest of its slowest pair (a 10 Hz pair's 100 samples go
-  // back 10 s, a pair whose writer sent once goes back to the start), at most 256 sequence
-  // numbers per request (the ACKNACK bitmap) and one request per heartbeat (1 s), while a
-  // service with three 1 kHz readers writes 3 000 a second. A reliable reader that matched
-  // more than a few hundred samples after a service's first one never reaches its 1 kHz
-  // pairs (the drive_command pair of the gateway and of the supervisor: the cause of this
-  // test's failure in CI). Fast DDS sends every new sample at once to a best-effort reader,
-  // pull mode or not. Volatile: a best-effort reader wants no history.
+  // pair) send a reliable reader only what it requests after a heartbeat (1 s), at most 256
+  // sequence numbers per request (the ACKNACK bitmap), and a reliable reader delivers in
+  // order, from the heartbeat's first sequence number: the oldest sample the writer keeps,
+  // the oldest of its slowest pair (a 10 Hz pair's 100 samples reach back 10 s, a pair whose
+  // writer wrote once back to the start), while a service with three 1 kHz readers writes
+  // 3 000 a second. Measured on a lock-step stack: a reliable monitor attached 20 s after
+  // start heard no 1 kHz pair of the gateway or the supervisor within 6 s (3 of 3 tries; the
+  // cause of this test's failure in CI, where the monitor came late under load), one attached
+  // 1000 cycles after READY did (3 of 3). Fast DDS sends every new sample at once to a
+  // best-effort reader, pull mode or not (StatefulWriter::unsent_change_added_to_history): a
+  // best-effort monitor attached 20 s after start heard all 9 pairs within 0.05 s. Volatile:
+  // a best-effort reader wants no history.
   // No limit on instances either: every writer -> reader pair (every entity, for the
   // counters) is an instance and no statistics writer disposes one, so with Fast DDS's
   // default resource limits (10 instances) a reader keeps the first 10 pairs it hears and
@@ -246,7 +261,8 @@ class StatisticsMonitor : public eprosima::fastdds::dds::DomainParticipantListen
   const bool reliable_;
   stmon::fdds::DomainParticipant* participant_ = nullptr;
   stmon::fdds::Subscriber* subscriber_ = nullptr;
-  std::map<std::string, stmon::fdds::TopicDataType*> types_;  // owned by the TypeSupports
+  std::map<std::string, stmon::fdds::TypeSupport> types_;  // by topic name
+  std::vector<stmon::fdds::Topic*> topics_;
   std::string error_;
   std::mutex mutex_;
   std::map<std::string, std::string> participant_name_, writer_topic_, reader_topic_;

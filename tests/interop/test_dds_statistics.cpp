@@ -8,8 +8,9 @@
 // (pull mode, keep-last 10 per writer -> reader pair) a 1 kHz pair's samples were gone before
 // a monitor's request reached them, and this test failed in 3 of 18 runs (60 s without one).
 // The monitor (statistics_monitor.hpp) reads with best-effort readers without an instance
-// limit: with Fast DDS's recommended reliable reader it failed whenever it matched the
-// services' statistics writers late (once in CI; every time 20 s after start here).
+// limit: with Fast DDS's recommended reliable reader it failed when it matched the
+// services' statistics writers late (once in CI; 3 of 3 tries 20 s after start here, though
+// 3 of 3 passed 1000 cycles after READY: how late is too late is not pinned down).
 
 #include <gtest/gtest.h>
 
@@ -33,9 +34,9 @@ TEST_P(StackStatistics, ReportsTheDriveCommandHistoryLatency) {
   stack.startAll();
   ASSERT_TRUE(stack.waitMode(msg::MODE_READY, 30s)) << stack.logs();
 
-  // The monitor's readers are best effort (statistics_monitor.hpp says why a reliable one
-  // misses the 1 kHz pairs when it matches late). Wait (bounded) for a latency sample of a
-  // drive_command writer -> reader pair whose endpoints discovery has named.
+  // The monitor's readers are best effort (statistics_monitor.hpp says why). Wait (bounded)
+  // for a latency sample of a drive_command writer -> reader pair whose endpoints discovery
+  // has named.
   StatisticsMonitor monitor(stack.domain(), "statistics-monitor-test", false);
   ASSERT_TRUE(monitor.error().empty()) << monitor.error();
   const auto until = std::chrono::steady_clock::now() + 30s;
