@@ -16,6 +16,13 @@
         <transport_id>pkm_udp</transport_id>
         <type>UDPv4</type>
       </transport_descriptor>
+      <!-- UDP with unicast initial peers: an address without a port stands for the
+           metatraffic ports of participant ids 0..31 (Fast DDS's default is 0..3). -->
+      <transport_descriptor>
+        <transport_id>pkm_udp_peers</transport_id>
+        <type>UDPv4</type>
+        <maxInitialPeersRange>32</maxInitialPeersRange>
+      </transport_descriptor>
     </transport_descriptors>
     <!-- Participant lease 2 s (default 20 s) so that a killed process is unmatched quickly. -->
     <participant profile_name="pkm_participant" is_default_profile="true">
@@ -27,6 +34,37 @@
             <leaseDuration><sec>2</sec></leaseDuration>
             <leaseAnnouncement><nanosec>500000000</nanosec></leaseAnnouncement>
           </discovery_config>
+        </builtin>
+      </rtps>
+    </participant>
+    <!-- The participant of every process with DDS Security on (security DIR) unless another
+         participant profile is named: pkm_participant with discovery over unicast
+         only, to the participants of this host (initial peers 127.0.0.1, ids 0..31), and no
+         metatraffic multicast. Fast DDS 2.9.1's SecurityManager fills one shared temporary
+         proxy per participant when it matches a newly discovered participant's handshake
+         endpoints, without a lock (fixed in 2.9.2, eProsima/Fast-DDS#3362 / #3373). With
+         multicast discovery two receive threads (the multicast port's and the unicast port's)
+         discover participants at once at start-up; when they collide one pair of participants
+         never completes its PKI-DH handshake (the initiator resends its request every second,
+         the other side drops it) and their endpoints never match: 1 secured stack start-up in
+         4-5 failed here (supervisor in INIT, a command that never arrives). With unicast-only
+         metatraffic every discovery and handshake message of a participant arrives on one port
+         and one thread: 0 failures in 20 interleaved with 5 of 20 for multicast, same load.
+         Across hosts, a site profile lists the other hosts in initialPeersList the same way
+         (deploy/security/README.md). -->
+    <participant profile_name="pkm_participant_secured">
+      <rtps>
+        <userTransports><transport_id>pkm_udp_peers</transport_id></userTransports>
+        <useBuiltinTransports>false</useBuiltinTransports>
+        <builtin>
+          <discovery_config>
+            <leaseDuration><sec>2</sec></leaseDuration>
+            <leaseAnnouncement><nanosec>500000000</nanosec></leaseAnnouncement>
+          </discovery_config>
+          <metatrafficUnicastLocatorList><locator><udpv4/></locator></metatrafficUnicastLocatorList>
+          <initialPeersList>
+            <locator><udpv4><address>127.0.0.1</address></udpv4></locator>
+          </initialPeersList>
         </builtin>
       </rtps>
     </participant>

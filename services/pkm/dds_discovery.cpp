@@ -121,9 +121,9 @@ DiscoverySnapshot discover(const dds::ParticipantOptions& options,
     throw dds::DdsError(profiles_file + ": the Fast DDS XML profiles do not load");
   }
   DomainParticipantQos qos;
-  if (factory->get_participant_qos_from_profile("pkm_participant", qos) !=
-      ReturnCode_t::RETCODE_OK) {
-    throw dds::DdsError(profiles_file + ": no participant profile 'pkm_participant'");
+  const std::string profile = dds::participantProfile(options);
+  if (factory->get_participant_qos_from_profile(profile, qos) != ReturnCode_t::RETCODE_OK) {
+    throw dds::DdsError(profiles_file + ": no participant profile '" + profile + "'");
   }
   qos.name(options.name);
   dds::applyDiscoveryServers(qos, options);

@@ -44,6 +44,14 @@ std::string defaultParticipantProfile() {
   return "pkm_participant";
 }
 
+std::string participantProfile(const ParticipantOptions& options) {
+  if (!options.participant_profile.empty()) return options.participant_profile;
+  if (const char* env = std::getenv("PKM_DDS_PARTICIPANT"); env != nullptr && *env != '\0') {
+    return env;
+  }
+  return resolveSecurity(options).dir.empty() ? "pkm_participant" : "pkm_participant_secured";
+}
+
 std::vector<DiscoveryServerAddress> parseDiscoveryServers(const std::string& text,
                                                           const std::string& what) {
   auto fail = [&](const std::string& why) -> DdsError {
@@ -267,8 +275,7 @@ Participant::Participant(const ParticipantOptions& options)
                    "parser's message above)");
   }
   DomainParticipantQos qos;
-  const std::string profile = options.participant_profile.empty() ? defaultParticipantProfile()
-                                                                  : options.participant_profile;
+  const std::string profile = participantProfile(options);
   if (factory->get_participant_qos_from_profile(profile, qos) != ReturnCode_t::RETCODE_OK) {
     throw DdsError(profiles_file_ + ": no participant profile '" + profile + "'");
   }

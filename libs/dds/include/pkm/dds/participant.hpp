@@ -64,7 +64,8 @@ bool ros2NamesFrom(bool requested);
 struct ParticipantOptions {
   std::string profiles_file;  ///< Fast DDS XML profiles
   /// The participant profile (transports, discovery) in the profiles file. Empty:
-  /// $PKM_DDS_PARTICIPANT, else "pkm_participant".
+  /// $PKM_DDS_PARTICIPANT, else "pkm_participant" ("pkm_participant_secured" with DDS
+  /// Security on; participantProfile()).
   std::string participant_profile;
   int domain = -1;   ///< -1: $PKM_DDS_DOMAIN, else 0
   std::string name;  ///< participant name (shown by tools)
@@ -125,6 +126,13 @@ std::string defaultProfilesFile();
 
 /// The default participant profile: $PKM_DDS_PARTICIPANT, else "pkm_participant".
 std::string defaultParticipantProfile();
+
+/// The participant profile in force for `options`: options.participant_profile, else
+/// $PKM_DDS_PARTICIPANT, else "pkm_participant_secured" when DDS Security is on
+/// (resolveSecurity) and "pkm_participant" when it is off. The secured profile discovers over
+/// unicast only: Fast DDS 2.9.1 can leave a pair of participants unauthenticated for good when
+/// two receive threads discover participants at once (deploy/dds/pkm-profiles.xml says why).
+std::string participantProfile(const ParticipantOptions& options);
 
 class Participant {
  public:
