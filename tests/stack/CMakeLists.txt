@@ -12,7 +12,8 @@ target_compile_definitions(test_stack PRIVATE
     PKM_ESTIMATOR="$<TARGET_FILE:pkm-estimator>"
     PKM_CONTROLLER="$<TARGET_FILE:pkm-controller>"
     PKM_SUPERVISOR="$<TARGET_FILE:pkm-supervisor>"
-    PKM_EXE="$<TARGET_FILE:pkm>")
+    PKM_EXE="$<TARGET_FILE:pkm>"
+    PKM_MAKE_PKI="${PROJECT_SOURCE_DIR}/deploy/security/make-pki.sh")
 add_dependencies(test_stack pkm-sim-gateway pkm-estimator pkm-controller pkm-supervisor pkm)
 # One stack at a time: the machine has two cores and each test starts four processes.
 gtest_discover_tests(test_stack PROPERTIES LABELS integration RUN_SERIAL TRUE TIMEOUT 300)

@@ -43,10 +43,14 @@ class Stack {
   }
 
   /// ros2_names: every service with --ros2-names, and the harness's own participant too.
-  explicit Stack(std::string config = PKM_RIG_CONFIG, bool lockstep = true, bool ros2_names = false)
+  /// security_dir: DDS Security from that make-pki.sh directory, every service with its own
+  /// identity (--security DIR --identity NAME) and the harness as 'operator'.
+  explicit Stack(std::string config = PKM_RIG_CONFIG, bool lockstep = true, bool ros2_names = false,
+                 std::string security_dir = "")
       : config_(std::move(config)),
         lockstep_(lockstep),
         ros2_names_(ros2_names),
+        security_dir_(std::move(security_dir)),
         domain_(static_cast<int>(20 + getpid() % 150)),
         dir_("/tmp/pkm-stack-" + std::to_string(getpid()) + "-" + std::to_string(++instances())) {
     std::system(("mkdir -p " + dir_).c_str());
@@ -55,6 +59,8 @@ class Stack {
     o.domain = domain_;
     o.name = "pkm-stack-test";
     o.ros2_names = ros2_names_;
+    o.security_dir = security_dir_;
+    o.identity = "operator";
     participant_ = std::make_unique<dds::Participant>(o);
     const auto cyc = [&](const char* t) {
       return std::string(t) + (lockstep_ ? "_lockstep_reader" : "_reader");
@@ -105,6 +111,9 @@ class Stack {
                                      std::to_string(domain_)};
     if (lockstep_) args.emplace_back("--lockstep");
     if (ros2_names_) args.emplace_back("--ros2-names");
+    if (!security_dir_.empty()) {
+      args.insert(args.end(), {"--security", security_dir_, "--identity", name});
+    }
     args.insert(args.end(), common_args_.begin(), common_args_.end());
     args.insert(args.end(), extra.begin(), extra.end());
     const std::string log = dir_ + "/" + name + ".log";
@@ -230,6 +239,7 @@ class Stack {
   std::string config_;
   bool lockstep_;
   bool ros2_names_;
+  std::string security_dir_;
   std::vector<std::string> common_args_;
   int domain_;
   std::string dir_;

@@ -36,10 +36,27 @@ void bringUpAndRun(Stack& stack, std::uint32_t id, double duration) {
       << stack.logs();
 }
 
+// A PKI made by deploy/security/make-pki.sh in a directory of its own, removed afterwards.
+class TempPki {
+ public:
+  TempPki() : dir_("/tmp/pkm-stack-pki-" + std::to_string(getpid())) {
+    const std::string cmd = std::string(PKM_MAKE_PKI) + " " + dir_ + " > /dev/null";
+    ok_ = std::system(("rm -rf " + dir_).c_str()) == 0 && std::system(cmd.c_str()) == 0;
+  }
+  ~TempPki() { std::system(("rm -rf " + dir_).c_str()); }
+  TempPki(const TempPki&) = delete;
+  TempPki& operator=(const TempPki&) = delete;
+  bool ok() const { return ok_; }
+  const std::string& dir() const { return dir_; }
+
+ private:
+  std::string dir_;
+  bool ok_ = false;
+};
+
 // kill -9 the controller while it runs a circle: the gateway's own watchdog zeroes the torque
 // within its 5 cycles, the supervisor reports the loss; restart, reset, and it runs again.
-TEST(StackFaults, KilledControllerIsCaughtByTheWatchdogAndTheStackRecovers) {
-  Stack stack;
+void killedControllerIsCaughtByTheWatchdogAndTheStackRecovers(Stack& stack) {
   stack.startAll();
   bringUpAndRun(stack, 11, 30.0);
   // Drain what came so far, then kill.
@@ -98,6 +115,20 @@ TEST(StackFaults, KilledControllerIsCaughtByTheWatchdogAndTheStackRecovers) {
   const double rms = runCircle(stack, 12, 1.0, 2.0);
   EXPECT_GT(rms, 0.0);
   EXPECT_LT(rms, 1e-3) << stack.logs();
+}
+
+TEST(StackFaults, KilledControllerIsCaughtByTheWatchdogAndTheStackRecovers) {
+  Stack stack;
+  killedControllerIsCaughtByTheWatchdogAndTheStackRecovers(stack);
+}
+
+// The same with DDS Security on (issue 12): liveliness and the gateway's watchdog are the
+// same over secured DDS, and the restarted controller authenticates and matches again.
+TEST(StackFaults, SecuredKilledControllerIsCaughtByTheWatchdogAndTheStackRecovers) {
+  TempPki pki;
+  ASSERT_TRUE(pki.ok()) << "make-pki.sh failed";
+  Stack stack(PKM_RIG_CONFIG, true, false, pki.dir());
+  killedControllerIsCaughtByTheWatchdogAndTheStackRecovers(stack);
 }
 
 TEST(StackFaults, KilledEstimatorStopsTheStackAndSaysWhy) {
