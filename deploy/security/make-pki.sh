@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Makes (or completes) the DDS Security PKI of a pkm stack with openssl only:
-#   make-pki.sh DIR [--operator NAME]... [--days N]
+#   make-pki.sh DIR [--operator NAME]... [--days N] [--group GROUP]
 # DIR is then what `--security DIR` takes (README "DDS Security"). It holds
 #   identity_ca.pem, permissions_ca.pem       the two CAs' certificates (ECDSA P-256)
 #   ca-private/*.key                          the CAs' keys (0600; keep them off the rig)
@@ -8,29 +8,36 @@
 #   governance.xml, permissions.xml           generated; what Fast DDS reads is the S/MIME-
 #   governance.p7s, permissions.p7s           signed copy (.p7s, signed by the permissions CA)
 # Identities: gateway, estimator, controller, supervisor, operator, monitor, and one operator
-# per --operator NAME. Re-running it keeps existing CAs and keys (nothing is re-keyed), adds
-# the identities that are missing, and regenerates and re-signs both documents from
-# access.table (next to this script) for every identity in DIR.
+# per --operator NAME. --group GROUP: the identities' keys are 0640 and of that group (the
+# systemd units run as user pkm: --group pkm), else 0600. Re-running it keeps existing CAs and
+# keys (nothing is re-keyed), adds the identities that are missing, and regenerates and
+# re-signs both documents from access.table (next to this script) for every identity in DIR.
 set -euo pipefail
 umask 077
 
 here=$(cd "$(dirname "$0")" && pwd)
 table=${PKM_ACCESS_TABLE:-$here/access.table}
-usage() { echo "usage: make-pki.sh DIR [--operator NAME]... [--days N]" >&2; exit 2; }
+usage() { echo "usage: make-pki.sh DIR [--operator NAME]... [--days N] [--group GROUP]" >&2; exit 2; }
 [[ $# -ge 1 && $1 != -* ]] || usage
 dir=$1
 shift
 days=1825
+group=
 operators=()
 while [[ $# -gt 0 ]]; do
   case $1 in
     --operator) [[ $# -ge 2 ]] || usage; operators+=("$2"); shift 2 ;;
     --days) [[ $# -ge 2 && $2 =~ ^[1-9][0-9]*$ ]] || usage; days=$2; shift 2 ;;
+    --group) [[ $# -ge 2 && -n $2 ]] || usage; group=$2; shift 2 ;;
     *) usage ;;
   esac
 done
 command -v openssl >/dev/null || { echo "make-pki.sh: openssl is not installed" >&2; exit 1; }
 [[ -r $table ]] || { echo "make-pki.sh: $table: access table not readable" >&2; exit 1; }
+if [[ -n $group ]] && ! getent group "$group" >/dev/null; then
+  echo "make-pki.sh: --group '$group': no such group" >&2
+  exit 1
+fi
 for n in "${operators[@]}"; do
   [[ $n =~ ^[a-z][a-z0-9_-]{0,31}$ ]] ||
     { echo "make-pki.sh: --operator '$n': a name is [a-z][a-z0-9_-]* (at most 32)" >&2; exit 2; }
@@ -97,14 +104,15 @@ while read -r role p1 rest; do
   subs[$role]=${rest#*sub:}
 done <"$table"
 
+# Each topic under both of its names: the DDS name pkm/X and the ROS 2 name rt/pkm/X that the
+# stack uses with --ros2-names / PKM_ROS2_NAMES=1 (libs/dds ros2TopicName).
 topics_xml() {  # topics_xml "a b c": <topic> elements ("*": every pkm topic, "-": none)
-  local t
+  local t prefix
   local -a words
   read -r -a words <<<"$1"  # no pathname expansion of "*"
   for t in "${words[@]}"; do
     [[ $t == - ]] && continue
-    if [[ $t == '*' ]]; then echo "            <topic>pkm/*</topic>"; else
-      echo "            <topic>pkm/$t</topic>"; fi
+    for prefix in pkm rt/pkm; do echo "            <topic>$prefix/$t</topic>"; done
   done
 }
 
@@ -116,6 +124,7 @@ topics_xml() {  # topics_xml "a b c": <topic> elements ("*": every pkm topic, "-
 # each message again on top (twice the AES-GCM work for the same guarantee here), and
 # data_protection_kind would encrypt the payload a second time inside the already encrypted
 # submessage (that only pays off through an untrusted relay, which pkm has none of).
+# The same rule for the pkm topics under their ROS 2 names (rt/pkm/*, --ros2-names).
 # Write access control on every pkm topic, read access control on every pkm topic too (the
 # command topics at least are required; the rest costs nothing more). Other topics (Fast DDS
 # statistics) stay unprotected.
@@ -135,6 +144,15 @@ cat >"$dir/governance.xml" <<'EOF'
       <topic_access_rules>
         <topic_rule>
           <topic_expression>pkm/*</topic_expression>
+          <enable_discovery_protection>true</enable_discovery_protection>
+          <enable_liveliness_protection>true</enable_liveliness_protection>
+          <enable_read_access_control>true</enable_read_access_control>
+          <enable_write_access_control>true</enable_write_access_control>
+          <metadata_protection_kind>ENCRYPT</metadata_protection_kind>
+          <data_protection_kind>NONE</data_protection_kind>
+        </topic_rule>
+        <topic_rule>
+          <topic_expression>rt/pkm/*</topic_expression>
           <enable_discovery_protection>true</enable_discovery_protection>
           <enable_liveliness_protection>true</enable_liveliness_protection>
           <enable_read_access_control>true</enable_read_access_control>
@@ -196,5 +214,8 @@ for doc in governance permissions; do
     -signer "$dir/permissions_ca.pem" -inkey "$dir/ca-private/permissions_ca.key" 2>/dev/null
   chmod 644 "$dir/$doc.xml" "$dir/$doc.p7s"
 done
+if [[ -n $group ]]; then  # every identity's key readable by the group (the CA keys stay 0600)
+  for k in "$dir"/identities/*/key.pem; do chgrp "$group" "$k" && chmod 640 "$k"; done
+fi
 chmod 755 "$dir" "$dir/identities"
 echo "make-pki.sh: $dir: signed governance.p7s and permissions.p7s ($(ls "$dir/identities" | wc -l) identities)"
