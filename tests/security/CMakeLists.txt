@@ -15,10 +15,9 @@ target_compile_definitions(test_security PRIVATE
     PKM_RIG_CONFIG="${PROJECT_SOURCE_DIR}/deploy/config/hkust-rig.yaml"
     PKM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(test_security pkm pkm-sim-gateway pkm-estimator pkm-controller pkm-supervisor)
-# Registered: the credential checks (deterministic). Built, not registered: the two secured
-# stack tests (SecuredStack.*), which pass but not every run: with security on, about 1 secured
-# start-up in 5 fails here (supervisor stuck in INIT, or a peer lost at start-up; 0 in 20
-# unsecured; cause not found, issue 12's note). Run them by hand:
-#   build/tests/security/test_security --gtest_filter='SecuredStack.*'
-gtest_discover_tests(test_security TEST_FILTER "SecurityFiles.*"
-                     PROPERTIES LABELS integration RUN_SERIAL TRUE TIMEOUT 400)
+# Every test registered, run serially (timing: two secured stacks and the unsecured demo
+# on two cores). The secured start-up flake that kept SecuredStack.* out (about 1 start-up in 5:
+# a pair of participants never authenticated) was Fast DDS 2.9.1's unlocked shared temporaries
+# in SecurityManager with multicast discovery; the secured participant profile discovers over
+# unicast only (deploy/dds/pkm-profiles.xml, pkm_participant_secured).
+gtest_discover_tests(test_security PROPERTIES LABELS integration RUN_SERIAL TRUE TIMEOUT 400)

@@ -175,6 +175,59 @@ TEST(SecurityFiles, BadCredentialsAreOneLineAndExitOne) {
   EXPECT_EQ(launch.out.find("(pid "), std::string::npos) << "no service started: " << launch.out;
 }
 
+std::string readText(const fs::path& p) {
+  std::ifstream in(p);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+// The <topic> elements of each <publish> / <subscribe> block of a permissions document.
+std::vector<std::vector<std::string>> topicBlocks(const std::string& xml) {
+  std::vector<std::vector<std::string>> out;
+  for (const std::string tag : {"publish", "subscribe"}) {
+    const std::string open = "<" + tag + ">", close = "</" + tag + ">";
+    for (auto at = xml.find(open); at != std::string::npos; at = xml.find(open, at + 1)) {
+      const std::string block = xml.substr(at, xml.find(close, at) - at);
+      std::vector<std::string> topics;
+      for (auto t = block.find("<topic>"); t != std::string::npos;
+           t = block.find("<topic>", t + 1)) {
+        topics.push_back(block.substr(t + 7, block.find("</topic>", t) - t - 7));
+      }
+      out.push_back(topics);
+    }
+  }
+  return out;
+}
+
+// With --ros2-names the stack's topics are rt/pkm/X (libs/dds ros2TopicName): every grant of
+// the generated permissions names each topic under both names, and the governance protects
+// both. (The secured demo of SecuredStack.DemoCircleTracksAsUnsecured runs with ROS 2 names.)
+TEST(SecurityFiles, EveryGrantCoversTheDdsAndTheRos2Names) {
+  const std::vector<std::vector<std::string>> blocks =
+      topicBlocks(readText(Pki::dir() / "permissions.xml"));
+  ASSERT_GE(blocks.size(), 6u) << "a block per role at least";
+  for (const auto& topics : blocks) {
+    ASSERT_FALSE(topics.empty());
+    for (const std::string& t : topics) {
+      const bool ros2 = t.rfind("rt/", 0) == 0;
+      const std::string twin = ros2 ? t.substr(3) : dds::ros2TopicName(t);
+      EXPECT_EQ(t.rfind(ros2 ? "rt/pkm/" : "pkm/", 0), 0u) << t;
+      EXPECT_NE(std::find(topics.begin(), topics.end(), twin), topics.end())
+          << t << " granted without " << twin;
+    }
+  }
+  const std::string governance = readText(Pki::dir() / "governance.xml");
+  for (const char* expr : {"<topic_expression>pkm/*</topic_expression>",
+                           "<topic_expression>rt/pkm/*</topic_expression>"}) {
+    const auto at = governance.find(expr);
+    ASSERT_NE(at, std::string::npos) << expr;
+    const std::string rule = governance.substr(at, governance.find("</topic_rule>", at) - at);
+    EXPECT_NE(rule.find("<enable_write_access_control>true<"), std::string::npos) << rule;
+    EXPECT_NE(rule.find("<enable_read_access_control>true<"), std::string::npos) << rule;
+  }
+}
+
 // The demo circle in lock-step through pkm launch; its report.
 json demo(const std::vector<std::string>& extra, const std::string& name) {
   const fs::path out = Pki::root() / name;
@@ -206,9 +259,11 @@ json demo(const std::vector<std::string>& extra, const std::string& name) {
   return json::parse(in);
 }
 
+// The secured run uses the ROS 2 names (rt/pkm/...) as well: the grants of both names work in
+// a real stack at no extra cost (names change no timing; the unsecured run keeps the DDS names).
 TEST(SecuredStack, DemoCircleTracksAsUnsecured) {
   const json plain = demo({}, "demo-plain");
-  const json secure = demo({"--security", Pki::dir().string()}, "demo-secure");
+  const json secure = demo({"--security", Pki::dir().string(), "--ros2-names"}, "demo-secure");
   ASSERT_TRUE(plain.is_object() && secure.is_object());
   EXPECT_TRUE(secure["passed"].get<bool>()) << secure.dump(2);
   const double a = plain["tracking"]["rms_error_m"].get<double>();
@@ -262,22 +317,22 @@ TEST(SecuredStack, NoCredentialsNoWrongPermissions) {
   dds::Reader<msg::DriveStatus> drives(monitor, dds::kDriveStatusTopic, "drive_status_reader");
   msg::EndEffectorState e;
   ASSERT_TRUE(waitSample(ee, &e, 30s)) << "the monitor identity reads ee_state";
+  // The baseline once the stack has settled: the supervisor READY (it leaves INIT when it has
+  // seen every peer, which may be after 'stack up'), then the gateway's status after that.
   msg::SupervisorState before;
-  ASSERT_TRUE(waitSample(sup, &before, 30s));
+  ASSERT_TRUE(waitSample<msg::SupervisorState>(
+      sup, &before, 30s, [](const auto& s) { return s.mode() == msg::MODE_READY; }));
   msg::DriveStatus status_before;
   ASSERT_TRUE(waitSample(drives, &status_before, 30s));
 
   // No credentials: pkm enable finds no supervisor; a plain participant sees no pkm endpoint;
-  // a raw drive_command / operator_command writer matches no reader.
-  const auto rogue_enable = test::runCommand(kPkm + " enable --timeout 3" + domainArg() +
-                                             " --dds-profiles " + PKM_PROFILES);
-  EXPECT_EQ(rogue_enable.exit_code, 1) << rogue_enable.out << rogue_enable.err;
-  const auto live = test::runCommand(kPkm + " topics --live --duration 3 --json" + domainArg() +
-                                     " --dds-profiles " + PKM_PROFILES);
-  ASSERT_EQ(live.exit_code, 0) << live.err;
-  for (const auto& ep : json::parse(live.out)["endpoints"]) {
-    EXPECT_NE(ep["topic"].get<std::string>().rfind("pkm/", 0), 0u) << ep.dump();
-  }
+  // a raw drive_command / operator_command writer matches no reader. Each waits 3 s for what
+  // must not come (discovery matches within a fraction of a second unsecured): all at once.
+  const std::string domain = std::to_string(test::testDomain());
+  test::Child rogue_enable(
+      {kPkm, "enable", "--timeout", "3", "--domain", domain, "--dds-profiles", PKM_PROFILES});
+  test::Child live({kPkm, "topics", "--live", "--duration", "3", "--json", "--domain", domain,
+                    "--dds-profiles", PKM_PROFILES});
   {
     dds::Participant plain(test::testParticipant("pkm-security-rogue"));
     dds::Writer<msg::DriveCommand> cmd(plain, dds::kDriveCommandTopic,
@@ -290,7 +345,6 @@ TEST(SecuredStack, NoCredentialsNoWrongPermissions) {
     msg::DriveCommand c;
     c.joint({0, 1, 2});
     c.torque({50.0, 50.0, 50.0});
-    // Discovery would match within a fraction of a second unsecured; give it 3 s.
     EXPECT_FALSE(cmd.waitForReaders(1, 3s)) << "a raw drive_command writer matched a reader";
     EXPECT_FALSE(op.waitForReaders(1, 100ms));
     for (int i = 0; i < 20; ++i) {
@@ -299,13 +353,25 @@ TEST(SecuredStack, NoCredentialsNoWrongPermissions) {
       op.write(enable);
     }
   }
-  // The wrong identity: the estimator may not write drive_command (the error names it).
-  {
-    dds::Participant estimator(as("estimator"));
+  const int rogue_status = rogue_enable.wait(kSafety);
+  EXPECT_TRUE(WIFEXITED(rogue_status) && WEXITSTATUS(rogue_status) == 1)
+      << rogue_enable.out() << rogue_enable.err();
+  const int live_status = live.wait(kSafety);
+  ASSERT_TRUE(WIFEXITED(live_status) && WEXITSTATUS(live_status) == 0) << live.err();
+  for (const auto& ep : json::parse(live.out())["endpoints"]) {
+    EXPECT_NE(ep["topic"].get<std::string>().rfind("pkm/", 0), 0u) << ep.dump();
+  }
+  // The wrong identity: the estimator may not write drive_command (the error names it), under
+  // the DDS name and under the ROS 2 name rt/pkm/drive_command (--ros2-names) alike.
+  for (const bool ros2 : {false, true}) {
+    dds::ParticipantOptions o = as("estimator");
+    o.ros2_names = ros2;
+    dds::Participant estimator(o);
     try {
       dds::Writer<msg::DriveCommand> w(estimator, dds::kDriveCommandTopic,
                                        "drive_command_lockstep_writer");
-      ADD_FAILURE() << "the estimator identity created a drive_command writer";
+      ADD_FAILURE() << "the estimator identity created a drive_command writer"
+                    << (ros2 ? " (ROS 2 names)" : "");
     } catch (const dds::DdsError& err) {
       EXPECT_NE(std::string(err.what()).find("pkm/drive_command"), std::string::npos) << err.what();
       EXPECT_NE(std::string(err.what()).find("'estimator'"), std::string::npos) << err.what();
@@ -314,16 +380,18 @@ TEST(SecuredStack, NoCredentialsNoWrongPermissions) {
   // The monitor cannot enable (no operator_command writer for it); exit 1 naming the topic.
   const auto monitor_enable = secured(Pki::dir().string(), "monitor", "enable --timeout 3");
   EXPECT_EQ(monitor_enable.exit_code, 1) << monitor_enable.err;
-  EXPECT_NE(monitor_enable.err.find("pkm/operator_command"), std::string::npos)
+  EXPECT_NE(monitor_enable.err.find("may not publish pkm/operator_command"), std::string::npos)
       << monitor_enable.err;
 
   // Nothing changed: the supervisor's mode and the gateway's counters and drive states.
   msg::SupervisorState after;
   ASSERT_TRUE(waitSample(sup, &after, 10s));
-  EXPECT_EQ(after.mode(), before.mode());
+  EXPECT_EQ(after.mode(), before.mode()) << after.reason().c_str();
   msg::DriveStatus status_after;  // drive_status comes on change and at 10 Hz
   ASSERT_TRUE(waitSample(drives, &status_after, 10s));
-  EXPECT_EQ(status_after.rejected_commands(), status_before.rejected_commands());
+  EXPECT_EQ(status_after.rejected_commands(), status_before.rejected_commands())
+      << status_after.message().c_str() << "\n"
+      << launch.out();
   EXPECT_EQ(status_after.watchdog_trips(), status_before.watchdog_trips());
   EXPECT_EQ(status_after.state(), status_before.state());
 
