@@ -25,3 +25,6 @@ ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:new_delete_type_mismatch=0 UBSAN_OP
   ctest --test-dir "$top/build-asan" --output-on-failure -j "$jobs" -L unit
 echo "== docker-compose file"
 docker-compose -f "$top/deploy/docker-compose.yml" config -q && echo "deploy/docker-compose.yml: valid"
+PKM_SECURITY_DIR=/etc/pkm/security docker-compose -f "$top/deploy/docker-compose.yml" \
+  -f "$top/deploy/docker-compose.security.yml" config -q
+echo "deploy/docker-compose.yml + docker-compose.security.yml: valid"

@@ -61,6 +61,41 @@ TEST(Deploy, DockerComposeConfigIsValid) {
       << services.out << services.err;
 }
 
+// The secured variant (docker-compose.security.yml on top): valid for docker-compose, every
+// service of the stack and the demo with PKM_SECURITY and the host's PKI mounted read-only;
+// without PKM_SECURITY_DIR docker-compose refuses it, naming the variable.
+TEST(Deploy, SecuredDockerComposeMountsThePkiReadOnly) {
+  if (test::runCommand("command -v docker-compose").exit_code != 0) {
+    GTEST_SKIP() << "docker-compose is not installed (deploy/scripts/setup.sh installs it)";
+  }
+  const std::string files = " -f " + (kDeploy / "docker-compose.yml").string() + " -f " +
+                            (kDeploy / "docker-compose.security.yml").string();
+  const auto valid =
+      test::runCommand("PKM_SECURITY_DIR=/etc/pkm/security docker-compose" + files + " config -q");
+  EXPECT_EQ(valid.exit_code, 0) << valid.err;
+  EXPECT_TRUE(valid.err.empty()) << valid.err;
+  const auto unset =
+      test::runCommand("env -u PKM_SECURITY_DIR docker-compose" + files + " config -q");
+  EXPECT_NE(unset.exit_code, 0);
+  EXPECT_NE(unset.err.find("PKM_SECURITY_DIR"), std::string::npos) << unset.err;
+  const auto merged =
+      test::runCommand("PKM_SECURITY_DIR=/etc/pkm/security docker-compose" + files + " config");
+  ASSERT_EQ(merged.exit_code, 0) << merged.err;
+  const YAML::Node c = YAML::Load(merged.out);
+  for (const char* name : {"gateway", "estimator", "controller", "supervisor", "demo"}) {
+    const YAML::Node svc = c["services"][name];
+    ASSERT_TRUE(svc) << name;
+    EXPECT_EQ(svc["environment"]["PKM_SECURITY"].as<std::string>(""), "/etc/pkm/security") << name;
+    std::set<std::string> volumes;
+    for (const auto& v : svc["volumes"]) volumes.insert(v.as<std::string>());
+    EXPECT_TRUE(volumes.contains("/etc/pkm/security:/etc/pkm/security:ro")) << name;
+    // The rest of the service is docker-compose.yml's.
+    EXPECT_TRUE(
+        volumes.contains(kDeploy.string() + "/dds/pkm-profiles.xml:/etc/pkm/pkm-profiles.xml:ro"))
+        << name;
+  }
+}
+
 // A service's key, also through a YAML merge key (<<: *anchor), which yaml-cpp keeps as a map.
 YAML::Node key(const YAML::Node& service, const std::string& k) {
   if (service[k]) return service[k];
@@ -174,6 +209,9 @@ void expectServiceUnits(const fs::path& dir, const std::string& suffix, const st
     EXPECT_EQ(only(keys, "LimitRTPRIO"), "99") << unit;
     EXPECT_EQ(only(keys, "Restart"), "on-failure") << unit;
     EXPECT_EQ(only(keys, "WantedBy"), "pkm.target") << unit;
+    // DDS Security's PKI (PKM_SECURITY in pkm.env) read-only, the CAs' keys out of reach.
+    EXPECT_EQ(only(keys, "ReadOnlyPaths"), "-" + confdir + "/security") << unit;
+    EXPECT_EQ(only(keys, "InaccessiblePaths"), "-" + confdir + "/security/ca-private") << unit;
   }
   const auto gw = unitKeys(dir / ("pkm-gateway.service" + suffix));
   bool can = false;
@@ -253,6 +291,7 @@ TEST(Deploy, InstallPutsTheBinariesConfigurationAndUnitsInPlace) {
   EXPECT_NE(env.find("\nPKM_DDS_PROFILES=/etc/pkm/pkm-profiles.xml\n"), std::string::npos) << env;
   EXPECT_NE(env.find("\nPKM_CONFIG=/etc/pkm/config.yaml\n"), std::string::npos) << env;
   EXPECT_NE(env.find("#PKM_DISCOVERY_SERVER="), std::string::npos) << env;
+  EXPECT_NE(env.find("\n#PKM_SECURITY=/etc/pkm/security\n"), std::string::npos) << env;
   EXPECT_EQ(env.find('@'), std::string::npos) << "a template variable left: " << env;
   EXPECT_TRUE(fs::is_regular_file(in.root() / "opt/pkm/lib/sysusers.d/pkm.conf"));
   expectServiceUnits(in.root() / "opt/pkm/lib/systemd/system", "", "/opt/pkm/bin", "/etc/pkm");
