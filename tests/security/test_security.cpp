@@ -37,7 +37,9 @@ std::string lines(const std::string& s) {
   return std::to_string(std::count(s.begin(), s.end(), '\n'));
 }
 
-// One PKI for the whole suite, plus a second one (another CA) and hand-made bad identities.
+// One PKI for the whole suite; a second one (another CA) and hand-made bad identities only for
+// the test that needs them (ctest runs each test in a process of its own: each make-pki.sh run
+// is about 3 s here).
 class Pki : public ::testing::Environment {
  public:
   static fs::path& root() {
@@ -52,6 +54,12 @@ class Pki : public ::testing::Environment {
     fs::remove_all(root());
     fs::create_directories(root());
     run(kScript + " " + dir().string());
+  }
+  void TearDown() override { fs::remove_all(root()); }
+
+  // Identities of dir() that must be refused: foreign (another CA), expired, future (not yet
+  // valid), nogrant (valid, no grant). Makes other() on the way.
+  static void makeBadIdentities() {
     run(kScript + " " + other().string());
     // A certificate of another CA under a name of this PKI's directory.
     fs::create_directories(dir() / "identities" / "foreign");
@@ -64,7 +72,6 @@ class Pki : public ::testing::Environment {
     caSigned("future", "20991201000000Z", "21000101000000Z");
     caSigned("nogrant", "", "");
   }
-  void TearDown() override { fs::remove_all(root()); }
 
   static void run(const std::string& cmd) {
     const auto r = test::runCommand(cmd);
@@ -127,6 +134,7 @@ void expectRefused(const test::CommandResult& r, const std::string& file,
 }
 
 TEST(SecurityFiles, BadCredentialsAreOneLineAndExitOne) {
+  ASSERT_NO_FATAL_FAILURE(Pki::makeBadIdentities());
   const std::string dir = Pki::dir().string();
   const std::string ids = dir + "/identities/";
   expectRefused(secured(dir, "foreign"), ids + "foreign/cert.pem", "not signed by the identity CA");
