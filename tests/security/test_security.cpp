@@ -311,6 +311,8 @@ bool waitSample(
   return false;
 }
 
+constexpr unsigned kRogueCycle = 900'000'000u;
+
 TEST(SecuredStack, NoCredentialsNoWrongPermissions) {
   test::Child launch({kPkm, "launch", "sim", "--lockstep", "--domain",
                       std::to_string(test::testDomain()), "--dds-profiles", PKM_PROFILES,
@@ -323,6 +325,8 @@ TEST(SecuredStack, NoCredentialsNoWrongPermissions) {
   dds::Reader<msg::SupervisorState> sup(monitor, dds::kSupervisorStateTopic,
                                         "supervisor_state_reader");
   dds::Reader<msg::DriveStatus> drives(monitor, dds::kDriveStatusTopic, "drive_status_reader");
+  // Every drive_status sample from now on (deep history), to find a rogue command's rejection.
+  dds::Reader<msg::DriveStatus> all_status(monitor, dds::kDriveStatusTopic, "recorder_reader");
   msg::EndEffectorState e;
   ASSERT_TRUE(waitSample(ee, &e, 30s)) << "the monitor identity reads ee_state";
   // The baseline once the stack has settled: the supervisor READY (it leaves INIT when it has
@@ -350,13 +354,13 @@ TEST(SecuredStack, NoCredentialsNoWrongPermissions) {
     msg::OperatorCommand enable;
     enable.sequence_number(1);
     enable.action(msg::OPERATOR_ENABLE);
-    msg::DriveCommand c;
+    msg::DriveCommand c;  // cycles no command of the stack has: recognisable in drive_status
     c.joint({0, 1, 2});
     c.torque({50.0, 50.0, 50.0});
     EXPECT_FALSE(cmd.waitForReaders(1, 3s)) << "a raw drive_command writer matched a reader";
     EXPECT_FALSE(op.waitForReaders(1, 100ms));
     for (int i = 0; i < 20; ++i) {
-      c.stamp().cycle(status_before.cycle() + static_cast<unsigned>(i));
+      c.stamp().cycle(kRogueCycle + static_cast<unsigned>(i));
       cmd.write(c);
       op.write(enable);
     }
@@ -395,11 +399,18 @@ TEST(SecuredStack, NoCredentialsNoWrongPermissions) {
   msg::SupervisorState after;
   ASSERT_TRUE(waitSample(sup, &after, 10s));
   EXPECT_EQ(after.mode(), before.mode()) << after.reason().c_str();
-  msg::DriveStatus status_after;  // drive_status comes on change and at 10 Hz
+  // drive_status comes on change (every rejection is one) and at 10 Hz: none of its samples
+  // names a rogue command's cycle. (Not the rejection count: on a loaded machine a lock-step
+  // cycle delayed beyond the gateway's timeout has the controller's late command rejected.)
+  msg::DriveStatus status_after;
   ASSERT_TRUE(waitSample(drives, &status_after, 10s));
-  EXPECT_EQ(status_after.rejected_commands(), status_before.rejected_commands())
-      << status_after.message().c_str() << "\n"
-      << launch.out();
+  int seen = 0;
+  for (msg::DriveStatus d; all_status.take(d); ++seen) {
+    EXPECT_FALSE(d.last_rejected_command_cycle() >= kRogueCycle &&
+                 d.last_rejected_command_cycle() < kRogueCycle + 20u)
+        << "a rogue drive_command reached the gateway: " << d.last_rejection().c_str();
+  }
+  EXPECT_GT(seen, 0);
   EXPECT_EQ(status_after.watchdog_trips(), status_before.watchdog_trips());
   EXPECT_EQ(status_after.state(), status_before.state());
 
