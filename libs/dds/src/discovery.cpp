@@ -120,9 +120,9 @@ DiscoverySnapshot discover(const dds::ParticipantOptions& options,
     throw DdsError(profiles_file + ": the Fast DDS XML profiles do not load");
   }
   DomainParticipantQos qos;
-  if (factory->get_participant_qos_from_profile("pkm_participant", qos) !=
-      ReturnCode_t::RETCODE_OK) {
-    throw DdsError(profiles_file + ": no participant profile 'pkm_participant'");
+  const std::string profile = participantProfile(options);
+  if (factory->get_participant_qos_from_profile(profile, qos) != ReturnCode_t::RETCODE_OK) {
+    throw DdsError(profiles_file + ": no participant profile '" + profile + "'");
   }
   qos.name(options.name);
   applyDiscoveryServers(qos, options);
