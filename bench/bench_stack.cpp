@@ -344,19 +344,23 @@ int main(int argc, char** argv) {
   bool all_met = true;
   // The harness and every service it starts take the participant profile from the environment.
   if (!profile.empty()) setenv("PKM_DDS_PARTICIPANT", profile.c_str(), 1);
-  std::printf("participant profile: %s\n", dds::defaultParticipantProfile().c_str());
+  // The harness and the services take DDS Security from the environment too (the services
+  // with their own identities; PKM_IDENTITY would override that, so it goes).
+  if (!security.empty()) setenv("PKM_SECURITY", security.c_str(), 1);
+  unsetenv("PKM_IDENTITY");
+  // The profile in force: with security on and none named, the secured (unicast) one.
+  const std::string profile_in_force = dds::participantProfile(dds::ParticipantOptions{});
+  std::printf("participant profile: %s\n", profile_in_force.c_str());
   if (!servers.empty()) {
     dds::parseDiscoveryServers(servers, "--discovery-server");  // throws: one line, exit 1
     setenv("PKM_DISCOVERY_SERVER", servers.c_str(), 1);
   }
   std::string source;
   const std::string in_force = dds::defaultDiscoveryServers(&source);
-  std::printf("discovery: %s\n",
-              in_force.empty() ? "multicast (the profile's)" : (source + "=" + in_force).c_str());
-  // The harness and the services take DDS Security from the environment too (the services
-  // with their own identities; PKM_IDENTITY would override that, so it goes).
-  if (!security.empty()) setenv("PKM_SECURITY", security.c_str(), 1);
-  unsetenv("PKM_IDENTITY");
+  std::printf("discovery: %s\n", !in_force.empty() ? (source + "=" + in_force).c_str()
+                                 : profile_in_force == "pkm_participant_secured"
+                                     ? "unicast initial peers (the profile's)"
+                                     : "multicast (the profile's)");
   const bool secured = !dds::defaultSecurityDir().empty();
   std::printf("%s\n", dds::securityNotice(dds::ParticipantOptions{}).c_str());
   for (const char* v : {"PKM_DDS_STATISTICS", "PKM_ROS2_NAMES"}) {
