@@ -116,6 +116,8 @@ TEST(DdsLayer, WritersAliveByLivelinessOrBySamplesWithinTheWindow) {
   EndpointStatus s;
   EXPECT_FALSE(writersAlive(s, now, silence)) << "nothing heard yet";
   s.alive_peers = 1;
+  EXPECT_FALSE(writersAlive(s, now, silence)) << "liveliness says alive, but nothing matched";
+  s.matched = 1;
   EXPECT_TRUE(writersAlive(s, now, silence)) << "liveliness says alive, no sample yet";
   s.alive_peers = 0;
   s.last_sample_ns = now - 100 * ms;
@@ -127,6 +129,12 @@ TEST(DdsLayer, WritersAliveByLivelinessOrBySamplesWithinTheWindow) {
   EXPECT_TRUE(writersAlive(s, now, silence));
   s.last_sample_ns = now - 1000 * ms;
   EXPECT_FALSE(writersAlive(s, now, silence));
+  // A killed writer unmatched (participant lease) without its liveliness lost reported.
+  s.alive_peers = 1;
+  s.matched = 0;
+  EXPECT_FALSE(writersAlive(s, now, silence)) << "alive_count left at 1 by an unmatched writer";
+  s.last_sample_ns = now - 1 * ms;
+  EXPECT_TRUE(writersAlive(s, now, silence)) << "samples still prove it alive";
 }
 
 // Over real DDS: taken samples are stamped on the steady clock, and a writer whose process

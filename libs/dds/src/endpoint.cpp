@@ -191,7 +191,10 @@ long long steadyNowNs() {
 }
 
 bool writersAlive(const EndpointStatus& s, long long now_ns, long long max_silence_ns) {
-  if (s.alive_peers.load() > 0) return true;
+  // Liveliness counts only while a writer is matched: a killed writer is unmatched at its
+  // participant's lease even when Fast DDS never reports its liveliness lost (seen once in CI:
+  // a kill -9'd supervisor stayed "alive" for the gateway for 30 s, alive_count 1).
+  if (s.alive_peers.load() > 0 && s.matched.load() > 0) return true;
   const long long last = s.last_sample_ns.load();
   return last != 0 && now_ns - last < max_silence_ns;
 }

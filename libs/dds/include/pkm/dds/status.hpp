@@ -28,8 +28,10 @@ struct EndpointStatus {
 ///   status included, and it held ESTOP);
 /// - when the killed predecessor's writer is unmatched (participant lease), alive_count drops
 ///   to 0 although the new writer is alive (the supervisor then refused every reset).
-/// A peer that dies is therefore lost once its liveliness lapses and its last sample is
-/// max_silence_ns old.
+/// - a killed writer's liveliness lost can go unreported: alive_count stayed 1 after the
+///   writer was unmatched at its participant's lease (a gateway did not see its supervisor go).
+/// A peer that dies is therefore lost once its liveliness lapses (or it is unmatched) and its
+/// last sample is max_silence_ns old.
 bool writersAlive(const EndpointStatus& s, long long now_ns, long long max_silence_ns);
 /// The same, now.
 bool writersAlive(const EndpointStatus& s, long long max_silence_ns);
