@@ -72,34 +72,28 @@ class Listener : public DomainParticipantListener {
     }
   }
   void on_subscriber_discovery(DomainParticipant*, rtps::ReaderDiscoveryInfo&& info) override {
-    std::lock_guard lock(mutex);
-    const std::string guid = str(info.info.guid());
-    if (info.status == rtps::ReaderDiscoveryInfo::REMOVED_READER) {
-      endpoints.erase(guid);
-      return;
-    }
-    Endpoint& ep = endpoints[guid];
-    ep.prefix = str(info.info.guid().guidPrefix);
-    ep.e.kind = "reader";
-    ep.e.topic = info.info.topicName().to_string();
-    ep.e.type = info.info.typeName().to_string();
-    ep.e.reliability = reliabilityName(info.info.m_qos.m_reliability.kind);
-    ep.e.durability = durabilityName(info.info.m_qos.m_durability.kind);
+    record(info.info, "reader", info.status == rtps::ReaderDiscoveryInfo::REMOVED_READER);
   }
   void on_publisher_discovery(DomainParticipant*, rtps::WriterDiscoveryInfo&& info) override {
+    record(info.info, "writer", info.status == rtps::WriterDiscoveryInfo::REMOVED_WRITER);
+  }
+
+  // A reader's or writer's proxy data (ReaderProxyData / WriterProxyData: the same accessors).
+  template <class ProxyData>
+  void record(const ProxyData& d, const char* kind, bool removed) {
     std::lock_guard lock(mutex);
-    const std::string guid = str(info.info.guid());
-    if (info.status == rtps::WriterDiscoveryInfo::REMOVED_WRITER) {
+    const std::string guid = str(d.guid());
+    if (removed) {
       endpoints.erase(guid);
       return;
     }
     Endpoint& ep = endpoints[guid];
-    ep.prefix = str(info.info.guid().guidPrefix);
-    ep.e.kind = "writer";
-    ep.e.topic = info.info.topicName().to_string();
-    ep.e.type = info.info.typeName().to_string();
-    ep.e.reliability = reliabilityName(info.info.m_qos.m_reliability.kind);
-    ep.e.durability = durabilityName(info.info.m_qos.m_durability.kind);
+    ep.prefix = str(d.guid().guidPrefix);
+    ep.e.kind = kind;
+    ep.e.topic = d.topicName().to_string();
+    ep.e.type = d.typeName().to_string();
+    ep.e.reliability = reliabilityName(d.m_qos.m_reliability.kind);
+    ep.e.durability = durabilityName(d.m_qos.m_durability.kind);
   }
 
   std::mutex mutex;
