@@ -50,7 +50,7 @@
          4-5 failed here (supervisor in INIT, a command that never arrives). With unicast-only
          metatraffic every discovery and handshake message of a participant arrives on one port
          and one thread: 0 failures in 20 interleaved with 5 of 20 for multicast, same load.
-         Across hosts, a site profile lists the other hosts in initialPeersList the same way
+         Across hosts, PKM_DDS_PEERS=IP;IP lists the other hosts as initial peers
          (deploy/security/README.md). -->
     <participant profile_name="pkm_participant_secured">
       <rtps>

@@ -3,8 +3,9 @@
 # build (deploy/Dockerfile.prebuilt on a debootstrap minbase Debian 12, deploy/scripts/
 # base-image.sh), runs `docker-compose -f deploy/docker-compose.yml up --exit-code-from demo` and
 # checks its exit 0 and the demo's report (the circle finished, RMS tracking error below 10 mm,
-# the bound of `pkm launch sim --demo`); then the bad input: a missing and a wrong mechanism
-# file make every service exit 1 naming the file.
+# the bound of `pkm launch sim --demo`); then the secured variant (deploy/docker-compose.security.yml
+# with a fresh PKI) runs the same demo, every service under its own identity; then the bad input:
+# a missing and a wrong mechanism file make every service exit 1 naming the file.
 #   test-compose.sh BUILD_DIR
 # Uses the engine at $DOCKER_HOST (or the default socket) if one answers, else starts one of its
 # own (deploy/scripts/docker-engine.sh) and stops it at the end. Exit 77 (ctest: skipped) with
@@ -99,6 +100,31 @@ span=$(sed -n 's/.*"duration_s": \([0-9.eE+-]*\).*/\1/p' "$work/up.log" | head -
 awk -v r="$rms" -v n="$samples" -v t="$span" 'BEGIN { exit !(n >= 200 && t >= 2.5 && r < 0.01) }' ||
   fail "the demo's report: $samples samples over $span s, RMS tracking error $rms m (wanted >= 200 samples over >= 2.5 s, RMS < 0.01 m)"
 echo "$me: demo circle ran: $samples samples over $span s, RMS tracking error $rms m"
+
+# The secured variant (docker-compose.security.yml over docker-compose.yml): a fresh PKI made by
+# make-pki.sh, mounted read-only; every service takes its role's identity, the demo 'operator'.
+# The same demo must run, and every service must say it is secured.
+"$top/deploy/security/make-pki.sh" "$work/pki" >"$work/pki.log" 2>&1 ||
+  fail "make-pki.sh: $(tail -n 3 "$work/pki.log")"
+secured=(-f "$compose" -f "$top/deploy/docker-compose.security.yml" -p "$project")
+set +e
+PKM_SECURITY_DIR="$work/pki" timeout 300 docker-compose "${secured[@]}" --ansi never up --no-build \
+  --exit-code-from demo >"$work/up-secured.log" 2>&1
+rc=$?
+set -e
+lap "secured: docker-compose up --exit-code-from demo: exit $rc"
+PKM_SECURITY_DIR="$work/pki" docker-compose "${secured[@]}" down >/dev/null 2>&1 || true
+grep -E '^demo_1 ' "$work/up-secured.log" | tail -n 5 || true
+[ $rc -eq 0 ] || { tail -n 30 "$work/up-secured.log"; fail "secured: docker-compose up exited $rc"; }
+for s in gateway estimator controller supervisor; do
+  grep -qE "^${s}_1 .*DDS Security on: identity '${s}' from /etc/pkm/security" "$work/up-secured.log" ||
+    fail "secured: $s does not say it runs with identity '$s' ($(grep -E "^${s}_1 " "$work/up-secured.log" | head -n 3))"
+done
+grep -q '"finished": true' "$work/up-secured.log" || fail "secured: the demo's report does not say the circle finished"
+rms=$(sed -n 's/.*"rms_error": \([0-9.eE+-]*\).*/\1/p' "$work/up-secured.log" | head -n 1)
+awk -v r="$rms" 'BEGIN { exit !(r != "" && r < 0.01) }' ||
+  fail "secured: the demo's RMS tracking error '$rms' m (wanted < 0.01 m)"
+echo "$me: secured demo circle ran: RMS tracking error $rms m, every service secured"
 
 # Bad input: a missing mechanism file, then a file that is no mechanism description.
 printf 'mechanism:\n  chains: not-a-list\n' >"$work/bad.yaml"

@@ -61,10 +61,16 @@ StackReadiness::StackReadiness(dds::Participant& p, const std::set<std::string>&
         p, t.name, t.type, t.monitorProfile(), dds::EndpointCallbacks{});
     impl_->writers.push_back({service, std::move(r), name});
   }
-  impl_->op_readers = static_cast<int>(services.contains("gateway")) +
-                      static_cast<int>(services.contains("supervisor"));
-  impl_->traj_readers = static_cast<int>(services.contains("controller")) +
-                        static_cast<int>(services.contains("supervisor"));
+  // The services' command readers are seen through writers of ours; an identity that may not
+  // publish a command topic (DDS Security's read-only monitor) checks the services' writers only.
+  impl_->op_readers = !p.mayPublish(dds::kOperatorCommandTopic)
+                          ? 0
+                          : static_cast<int>(services.contains("gateway")) +
+                                static_cast<int>(services.contains("supervisor"));
+  impl_->traj_readers = !p.mayPublish(dds::kTrajectoryTopic)
+                            ? 0
+                            : static_cast<int>(services.contains("controller")) +
+                                  static_cast<int>(services.contains("supervisor"));
   if (impl_->op_readers > 0) {
     impl_->op_writer = std::make_unique<dds::Writer<msg::OperatorCommand>>(
         p, dds::kOperatorCommandTopic, "operator_command_writer");

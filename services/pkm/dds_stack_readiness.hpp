@@ -7,7 +7,9 @@
 //   supervisor: writes supervisor_state (a sample has arrived), singularity;
 //               reads operator_command, trajectory
 // Matching is by topic, not by participant name, so the counts of readers on
-// operator_command / trajectory are what tells the services apart.
+// operator_command / trajectory are what tells the services apart. A DDS Security identity
+// that may not publish those topics (the read-only monitor) cannot see those readers and
+// checks the services' writers only.
 
 #include <atomic>
 #include <chrono>

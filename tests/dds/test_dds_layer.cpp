@@ -309,6 +309,34 @@ TEST(DiscoveryServers, AMalformedListNamesTheOptionAndTheReason) {
   EXPECT_NE(error("1.2.3.4:99999").find("'99999' is not a UDP port"), std::string::npos);
 }
 
+// Unicast initial peers (PKM_DDS_PEERS): IPv4 addresses, ';'-separated, empty entries skipped.
+TEST(DiscoveryPeers, ParsesAddressesAndNamesTheVariableOnBadInput) {
+  EXPECT_EQ(parsePeers("169.254.77.1;169.254.77.2", "x"),
+            (std::vector<std::string>{"169.254.77.1", "169.254.77.2"}));
+  EXPECT_EQ(parsePeers(";127.0.0.1;", "x"), (std::vector<std::string>{"127.0.0.1"}));
+  for (const char* bad : {"", ";", "host.example", "1.2.3", "1.2.3.4:7400", "1.2.3.4;x"}) {
+    try {
+      parsePeers(bad, "PKM_DDS_PEERS");
+      ADD_FAILURE() << "accepted '" << bad << "'";
+    } catch (const DdsError& e) {
+      const std::string m = e.what();
+      EXPECT_NE(m.find("PKM_DDS_PEERS: '"), std::string::npos) << m;
+      EXPECT_NE(m.find("is not a peer list IP[;IP]"), std::string::npos) << m;
+      EXPECT_EQ(m.find('\n'), std::string::npos) << m;
+    }
+  }
+  // A participant refuses a malformed variable before anything is created.
+  setenv("PKM_DDS_PEERS", "169.254.77.1;nope", 1);
+  try {
+    Participant p(options());
+    ADD_FAILURE() << "a participant took PKM_DDS_PEERS=169.254.77.1;nope";
+  } catch (const DdsError& e) {
+    EXPECT_NE(std::string(e.what()).find("'nope' is not an IPv4 address"), std::string::npos)
+        << e.what();
+  }
+  unsetenv("PKM_DDS_PEERS");
+}
+
 // No server answers on this loopback port: the participant is created (no hang), and says
 // which server has not answered. The variable is the default, the option wins over it.
 TEST(DiscoveryServers, AnUnreachableServerIsReportedNotWaitedFor) {

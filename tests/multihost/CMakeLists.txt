@@ -14,3 +14,6 @@ endfunction()
 pkm_multihost_test(multihost_discovery multicast ds-none)
 pkm_multihost_test(multihost_discovery_server ds ds-backup ds-kill)
 pkm_multihost_test(multihost_faults link-down loss clock)
+# DDS Security across hosts without multicast (unicast peers): the rogue tests from the
+# operator's host; an operator's circle.
+pkm_multihost_test(multihost_security secured)

@@ -6,7 +6,7 @@
 #                          Server, `fastdds discovery`, where one is used)
 #   operator 169.254.77.3  the pkm command line
 # Usage: multihost.sh BUILD_DIR CASE...   (CASE: multicast ds ds-none ds-backup ds-kill
-#                                          link-down loss clock)
+#                                          link-down loss clock secured)
 # Every case runs the demo circle through the real processes, compares its tracking with the
 # one-host stack run first in the same invocation (within 2x), and stops the stack cleanly.
 # Needs root and network namespaces; exits 77 (ctest: skipped) with the reason when the kernel
@@ -204,7 +204,7 @@ one_host_baseline() {
 three_hosts() {
   start_host rig gateway,estimator
   start_host ctl controller,supervisor "$@"
-  up_s=$(wait_ready 60) || { fail "three hosts: stack not up"; tail "$work/rig.log" "$work/ctl.log"; return 1; }
+  up_s=$(wait_ready 60) || { fail "three hosts: stack not up: $up_s"; tail "$work/rig.log" "$work/ctl.log"; return 1; }
   log "stack up after $up_s s (seen from the operator host)"
 }
 
@@ -541,6 +541,138 @@ case_clock() {
     fail "clock: $rej of $cycles commands rejected with the control host's clock 2 s ahead"
   stop_host rig
   stop_host ctl
+}
+
+# DDS Security across hosts, no multicast (the site of deploy/security/README.md): a PKI made
+# here by make-pki.sh, every participant told the three hosts as unicast peers (PKM_DDS_PEERS;
+# secured participants discover over unicast only, pkm_participant_secured). From the operator
+# host, a participant without credentials -- `pkm enable`, `pkm estop`, a plain participant's
+# endpoint list, raw drive_command and operator_command writers (pkm-rogue-writer), all given
+# the same peers, so they do reach the rig's participants -- discovers no pkm endpoint and
+# changes nothing: the supervisor's mode, the gateway's state and counters and the arm's position
+# stay as they were. The monitor identity reads and cannot enable; an operator runs the circle
+# (tracking within 2x of the one-host stack). A Discovery Server with security is refused.
+case_secured() {
+  multicast_off
+  local pki=$work/pki
+  "$repo/deploy/security/make-pki.sh" "$pki" >"$work/pki.log" 2>&1 ||
+    { fail "secured: make-pki.sh failed: $(tail -3 "$work/pki.log")"; return; }
+  export PKM_DDS_PEERS="${ip[rig]};${ip[ctl]};${ip[op]}"
+  ds_args=(--security "$pki")
+  op_ds=(--security "$pki" --identity monitor)
+  three_hosts || { unset PKM_DDS_PEERS; return; }
+  grep -q "DDS Security on: identity 'gateway'" "$work/rig.log" ||
+    fail "secured: the rig's gateway does not say it is secured"
+  # The baseline once the stack has settled: the supervisor READY (it leaves INIT when it has
+  # seen every peer), then the gateway's status and the arm's position.
+  local until=$((SECONDS + 30))
+  until latest supervisor_state 2>/dev/null |
+    python3 -c "import json,sys; sys.exit(0 if json.loads(sys.stdin.readline())['mode'] == 'READY' else 1)" 2>/dev/null; do
+    [ $SECONDS -lt $until ] || { fail "secured: the supervisor is not READY: $(latest supervisor_state)"; break; }
+  done
+  latest supervisor_state >"$work/sup0.json"
+  latest drive_status >"$work/ds0.json"
+  latest joint_state >"$work/js0.json"
+  # Every drive_status sample from now on (on change, every rejection is one, and at 10 Hz),
+  # as the monitor: none may name a rogue command's cycle.
+  # (Not through op: a function in the background is a subshell, and SIGINT would stop the
+  # subshell, not pkm echo; ip netns exec execs the command, so $! is pkm itself.)
+  ip netns exec "${ns[op]}" "$pkm" echo drive_status --json --domain "$domain" "${op_ds[@]}" \
+    >"$work/ds-all.json" 2>"$work/ds-all.err" &
+  local recorder=$!
+  pids+=("$recorder")
+  until=$((SECONDS + 20))
+  until [ -s "$work/ds-all.json" ]; do
+    [ $SECONDS -lt $until ] || { fail "secured: no drive_status for the monitor's recorder"; break; }
+    sleep 0.1
+  done
+  # The rogue, from the operator host, all at once (each waits 3 s for what must not come).
+  local rogue=(--domain "$domain")
+  on op timeout 60 "$pkm" enable --timeout 3 "${rogue[@]}" >"$work/r-enable.out" 2>&1 &
+  local p1=$!
+  on op timeout 60 "$pkm" estop --timeout 3 "${rogue[@]}" >"$work/r-estop.out" 2>&1 &
+  local p2=$!
+  on op timeout 60 "$pkm" topics --live --duration 3 --json "${rogue[@]}" >"$work/r-topics.json" 2>"$work/r-topics.err" &
+  local p3=$!
+  on op timeout 60 "$build/tests/security/pkm-rogue-writer" --seconds 3 "${rogue[@]}" >"$work/r-writer.json" 2>&1 &
+  local p4=$!
+  wait $p1; local rc_enable=$?
+  wait $p2; local rc_estop=$?
+  wait $p3; local rc_topics=$?
+  wait $p4; local rc_writer=$?
+  [ $rc_enable -eq 1 ] || fail "secured: pkm enable without credentials: exit $rc_enable: $(cat "$work/r-enable.out")"
+  [ $rc_estop -eq 1 ] || fail "secured: pkm estop without credentials: exit $rc_estop: $(cat "$work/r-estop.out")"
+  log "secured: without credentials, pkm enable: $(head -1 "$work/r-enable.out")"
+  if [ $rc_topics -eq 0 ]; then
+    python3 - "$work/r-topics.json" <<'EOF2' || fail "secured: a plain participant sees pkm endpoints: $(cat "$work/r-topics.json")"
+import json, sys
+# The stack's endpoints (its participants are announced by name, their endpoints must not be);
+# the rogue's own unsecured pkm enable / estop / writers do show, and do not count.
+stack = {"pkm-sim-gateway", "pkm-estimator", "pkm-controller", "pkm-supervisor", "pkm-echo"}
+eps = json.load(open(sys.argv[1]))["endpoints"]
+sys.exit(1 if any(e["participant"] in stack for e in eps) else 0)
+EOF2
+  else
+    fail "secured: pkm topics --live: exit $rc_topics: $(cat "$work/r-topics.err")"
+  fi
+  [ $rc_writer -eq 0 ] && grep -q '"drive_command_matched": false, "operator_command_matched": false' "$work/r-writer.json" ||
+    fail "secured: the rogue writers: exit $rc_writer: $(cat "$work/r-writer.json")"
+  log "secured: rogue writers: $(cat "$work/r-writer.json")"
+  # Nothing changed.
+  kill -INT "$recorder"
+  wait "$recorder"
+  latest supervisor_state >"$work/sup1.json"
+  latest drive_status >"$work/ds1.json"
+  latest joint_state >"$work/js1.json"
+  python3 - "$work" <<'EOF2' >"$work/unchanged.txt" || fail "secured: the rogue changed something: $(cat "$work/unchanged.txt")"
+import json, sys
+w = sys.argv[1]
+def load(n): return json.loads(open(f"{w}/{n}.json").readline())
+s0, s1, d0, d1, j0, j1 = (load(n) for n in ("sup0", "sup1", "ds0", "ds1", "js0", "js1"))
+bad = []
+if s1["mode"] != s0["mode"]: bad.append(f"supervisor mode {s0['mode']} -> {s1['mode']}")
+# (Not the watchdog or rejection counts: in real time on a loaded machine late commands of the
+# stack's own controller raise both.)
+if d1["state"] != d0["state"]: bad.append(f"drive_status state {d0['state']} -> {d1['state']}")
+seen = 0
+for line in open(f"{w}/ds-all.json"):
+    d = json.loads(line)
+    seen += 1
+    if 900000000 <= d["last_rejected_command_cycle"] < 900000020:
+        bad.append(f"a rogue drive_command reached the gateway: {d['last_rejection']}")
+        break
+if seen < 2: bad.append(f"the monitor recorded {seen} drive_status samples over the rogue's try")
+if max(abs(a - b) for a, b in zip(j0["position"], j1["position"])) > 1e-9:
+    bad.append(f"the arm moved: {j0['position']} -> {j1['position']}")
+print("; ".join(bad) if bad else f"mode {s1['mode']}, drives {d1['state']}, position {j1['position']}, "
+      f"no rogue cycle in {seen} drive_status samples")
+sys.exit(1 if bad else 0)
+EOF2
+  log "secured: after the rogue: $(cat "$work/unchanged.txt")"
+  # The monitor reads (above) and cannot enable; a Discovery Server with security is refused.
+  op enable --timeout 3 >"$work/m-enable.out" 2>&1
+  local rc=$?
+  [ $rc -eq 1 ] && grep -q "may not publish pkm/operator_command" "$work/m-enable.out" ||
+    fail "secured: the monitor identity's enable: exit $rc: $(cat "$work/m-enable.out")"
+  PKM_DISCOVERY_SERVER="${ip[ctl]}:11811" op status --wait-ready --timeout 3 >"$work/ds-sec.out" 2>&1
+  rc=$?
+  [ $rc -eq 1 ] && [ "$(wc -l <"$work/ds-sec.out")" -eq 1 ] && grep -q "no secure Discovery Server" "$work/ds-sec.out" ||
+    fail "secured: a Discovery Server with security: exit $rc: $(cat "$work/ds-sec.out")"
+  # An operator can.
+  op_ds=(--security "$pki" --identity operator)
+  local rms
+  rms=$(run_circle 3) || fail "secured: the operator's circle failed"
+  # Bounded at the demo's own 10 mm (as the loss case), not 2x the unsecured one host: security
+  # about doubles the loop latency (deploy/security/README.md, "Cost"), and on this loaded
+  # machine real-time tracking then varies 0.3-1.2 mm. The circle proves the operator commands
+  # the stack across hosts; what security costs is measured, not bounded, here.
+  if [ -n "$rms" ]; then
+    log "secured: the operator's circle across hosts: tracking RMS $rms mm (one host unsecured $baseline_mm mm)"
+    within "$rms" 10.0 || fail "secured: tracking RMS $rms mm above 10 mm"
+  fi
+  stop_host rig
+  stop_host ctl
+  unset PKM_DDS_PEERS
 }
 
 # --- measurements (not a test: `multihost.sh BUILD_DIR measure`, figures for the notes) -------

@@ -21,3 +21,7 @@ add_dependencies(test_security pkm pkm-sim-gateway pkm-estimator pkm-controller 
 # in SecurityManager with multicast discovery; the secured participant profile discovers over
 # unicast only (deploy/dds/pkm-profiles.xml, pkm_participant_secured).
 gtest_discover_tests(test_security PROPERTIES LABELS integration RUN_SERIAL TRUE TIMEOUT 400)
+
+# A participant without credentials that tries to command the stack (multihost case `secured`).
+add_executable(pkm-rogue-writer rogue_writer.cpp)
+target_link_libraries(pkm-rogue-writer PRIVATE pkm::dds pkm_warnings)

@@ -15,6 +15,16 @@
 #include <sstream>
 #include <thread>
 
+#include <fastdds/rtps/attributes/ServerAttributes.h>
+#include <fastrtps/utils/IPLocator.h>
+#include <pkm_msgsPubSubTypes.h>
+#include <fastdds/dds/domain/DomainParticipant.hpp>
+#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/dds/publisher/DataWriter.hpp>
+#include <fastdds/dds/publisher/Publisher.hpp>
+#include <fastdds/dds/subscriber/DataReader.hpp>
+#include <fastdds/dds/subscriber/Subscriber.hpp>
+#include <fastdds/dds/topic/Topic.hpp>
 #include <nlohmann/json.hpp>
 
 #include "pkm/dds/endpoint.hpp"
@@ -236,13 +246,60 @@ TEST(SecurityFiles, EveryGrantCoversTheDdsAndTheRos2Names) {
   }
 }
 
-// The demo circle in lock-step through pkm launch; its report.
-json demo(const std::vector<std::string>& extra, const std::string& name) {
+// mayPublish (what a read-only identity's readiness check relies on) says what Fast DDS's
+// access control does: for every identity and command or state topic, a writer can be created
+// exactly when mayPublish says so, under the DDS and the ROS 2 name.
+template <class T>
+bool fastDdsLetsWrite(dds::Participant& p, const char* topic, const std::string& profile) {
+  try {
+    dds::Writer<T> w(p, topic, profile);
+    return true;
+  } catch (const dds::DdsError&) {
+    return false;
+  }
+}
+
+TEST(SecurityFiles, MayPublishSaysWhatFastDdsAllows) {
+  for (const std::string who :
+       {"gateway", "estimator", "controller", "supervisor", "operator", "monitor"}) {
+    for (const bool ros2 : {false, true}) {
+      dds::ParticipantOptions o = test::testParticipant("pkm-security-maypublish");
+      o.security_dir = Pki::dir().string();
+      o.identity = who;
+      o.ros2_names = ros2;
+      dds::Participant p(o);
+      const auto check = [&](const char* topic, bool fast_dds) {
+        EXPECT_EQ(p.mayPublish(topic), fast_dds) << who << " " << p.wireTopicName(topic);
+      };
+      check(dds::kDriveCommandTopic, fastDdsLetsWrite<msg::DriveCommand>(p, dds::kDriveCommandTopic,
+                                                                         "drive_command_writer"));
+      check(dds::kOperatorCommandTopic,
+            fastDdsLetsWrite<msg::OperatorCommand>(p, dds::kOperatorCommandTopic,
+                                                   "operator_command_writer"));
+      check(dds::kTrajectoryTopic,
+            fastDdsLetsWrite<msg::Trajectory>(p, dds::kTrajectoryTopic, "trajectory_writer"));
+      check(dds::kEeStateTopic,
+            fastDdsLetsWrite<msg::EndEffectorState>(p, dds::kEeStateTopic, "ee_state_writer"));
+      check(dds::kJointStateTopic,
+            fastDdsLetsWrite<msg::JointState>(p, dds::kJointStateTopic, "joint_state_writer"));
+    }
+  }
+  // And what the table says, for the two roles the readiness check cares about.
+  const auto files = [](const std::string& who) {
+    return dds::securityFiles(Pki::dir().string(), who);
+  };
+  EXPECT_TRUE(dds::mayPublish(files("operator"), "pkm/operator_command"));
+  EXPECT_TRUE(dds::mayPublish(files("operator"), "rt/pkm/trajectory"));
+  EXPECT_FALSE(dds::mayPublish(files("monitor"), "pkm/operator_command"));
+  EXPECT_FALSE(dds::mayPublish(files("monitor"), "pkm/ee_state"));
+}
+
+// The demo circle through pkm launch (lock-step, or real time at 1 kHz); its report.
+json demo(const std::vector<std::string>& extra, const std::string& name, bool lockstep = true) {
   const fs::path out = Pki::root() / name;
   std::vector<std::string> argv = {kPkm,
                                    "launch",
                                    "sim",
-                                   "--lockstep",
                                    "--demo",
                                    "--out",
                                    out.string(),
@@ -252,12 +309,14 @@ json demo(const std::vector<std::string>& extra, const std::string& name) {
                                    PKM_PROFILES,
                                    "--config",
                                    PKM_RIG_CONFIG};
+  if (lockstep) argv.push_back("--lockstep");
   argv.insert(argv.end(), extra.begin(), extra.end());
   test::Child launch(argv);
   const int status = launch.wait(kSafety);
   EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << launch.out() << launch.err();
   // Each process says once at start-up whether it is secured: pkm launch and four services.
-  const std::string said = extra.empty() ? "DDS Security off" : "DDS Security on";
+  const bool secured = std::find(extra.begin(), extra.end(), "--security") != extra.end();
+  const std::string said = secured ? "DDS Security on" : "DDS Security off";
   const std::string& o = launch.out();
   int n = 0;
   for (auto at = o.find(said); at != std::string::npos; at = o.find(said, at + 1)) ++n;
@@ -283,6 +342,21 @@ TEST(SecuredStack, DemoCircleTracksAsUnsecured) {
   // Lock-step: every cycle has its command either way (a lost or late sample would show as
   // a larger error); security changes the transport only.
   EXPECT_LT(b, 1.5 * a) << "secured " << b << " m vs unsecured " << a << " m";
+}
+
+// Real time at 1 kHz (no lock-step): the secured demo runs the circle and passes the demo's own
+// bounds (tracking, late cycles) as the unsecured one does. Its RMS is not compared with the
+// unsecured run's: real-time tracking on a shared machine varies several-fold from run to run
+// (tests/multihost: 0.13-0.81 mm); the lock-step test above compares like with like.
+TEST(SecuredStack, RealTimeDemoCirclePassesAsUnsecured) {
+  const json plain = demo({}, "rt-plain", false);
+  const json secure = demo({"--security", Pki::dir().string()}, "rt-secure", false);
+  ASSERT_TRUE(plain.is_object() && secure.is_object());
+  EXPECT_TRUE(plain["passed"].get<bool>()) << plain.dump(2);
+  EXPECT_TRUE(secure["passed"].get<bool>()) << secure.dump(2);
+  std::printf("real-time demo circle RMS error: unsecured %.4g m, secured %.4g m\n",
+              plain["tracking"]["rms_error_m"].get<double>(),
+              secure["tracking"]["rms_error_m"].get<double>());
 }
 
 // A secured participant of this test with identity `who`.
@@ -370,8 +444,12 @@ TEST(SecuredStack, NoCredentialsNoWrongPermissions) {
       << rogue_enable.out() << rogue_enable.err();
   const int live_status = live.wait(kSafety);
   ASSERT_TRUE(WIFEXITED(live_status) && WEXITSTATUS(live_status) == 0) << live.err();
+  // None of the stack's endpoints (the rogue's own unsecured pkm enable and writers may show).
   for (const auto& ep : json::parse(live.out())["endpoints"]) {
-    EXPECT_NE(ep["topic"].get<std::string>().rfind("pkm/", 0), 0u) << ep.dump();
+    const std::string who = ep["participant"].get<std::string>();
+    EXPECT_TRUE(who != "pkm-sim-gateway" && who != "pkm-estimator" && who != "pkm-controller" &&
+                who != "pkm-supervisor" && who.rfind("pkm-security-test-", 0) != 0)
+        << ep.dump();
   }
   // The wrong identity: the estimator may not write drive_command (the error names it), under
   // the DDS name and under the ROS 2 name rt/pkm/drive_command (--ros2-names) alike.
@@ -420,6 +498,194 @@ TEST(SecuredStack, NoCredentialsNoWrongPermissions) {
   kill(launch.pid(), SIGINT);
   const int st = launch.wait(kSafety);
   EXPECT_TRUE(WIFEXITED(st) && WEXITSTATUS(st) == 0) << launch.out() << launch.err();
+}
+
+// --- Fast DDS 2.9.1, DDS Security and a Discovery Server ---------------------------------------
+// What deploy/security/README.md says, checked on the Fast DDS this stack links: two raw Fast
+// DDS participants (an ee_state writer and reader) match through a Discovery Server unsecured,
+// and match secured (estimator and monitor identities) over unicast initial peers, but do not
+// match secured through the same server: a secured client of Fast DDS 2.9.1 refuses the
+// unsecured server's builtin endpoints, and a secured server has a GUID prefix derived from its
+// certificate instead of server 0's well-known one, so no client finds it (secure Discovery
+// Servers came with Fast DDS 2.10). If a newer Fast DDS makes the third case match, this test
+// fails and pkm's refusal of --discovery-server with --security (below) can be lifted.
+namespace fdds = eprosima::fastdds::dds;
+namespace frtps = eprosima::fastrtps::rtps;
+
+class RawProbe {
+ public:
+  // identity "": unsecured. server_port 0: the profile's discovery; else a CLIENT of server 0
+  // at 127.0.0.1:server_port.
+  RawProbe(const std::string& profile, const std::string& identity, int server_port, bool writer) {
+    auto* f = fdds::DomainParticipantFactory::get_instance();
+    EXPECT_EQ(f->load_XML_profiles_file(PKM_PROFILES),
+              eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK);
+    fdds::DomainParticipantQos qos;
+    EXPECT_EQ(f->get_participant_qos_from_profile(profile, qos),
+              eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK);
+    if (server_port > 0) {
+      auto& config = qos.wire_protocol().builtin.discovery_config;
+      config.discoveryProtocol = frtps::DiscoveryProtocol_t::CLIENT;
+      frtps::RemoteServerAttributes server;
+      frtps::get_server_client_default_guidPrefix(0, server.guidPrefix);
+      frtps::Locator_t l;
+      l.kind = LOCATOR_KIND_UDPv4;
+      frtps::IPLocator::setIPv4(l, "127.0.0.1");
+      l.port = static_cast<std::uint32_t>(server_port);
+      server.metatrafficUnicastLocatorList.push_back(l);
+      config.m_DiscoveryServers.push_back(server);
+    }
+    if (!identity.empty()) {
+      const auto files = dds::securityFiles(Pki::dir().string(), identity);
+      auto& p = qos.properties().properties();
+      auto uri = [](const std::string& file) { return "file://" + file; };
+      p.emplace_back("dds.sec.auth.plugin", "builtin.PKI-DH");
+      p.emplace_back("dds.sec.auth.builtin.PKI-DH.identity_ca", uri(files.identity_ca));
+      p.emplace_back("dds.sec.auth.builtin.PKI-DH.identity_certificate", uri(files.certificate));
+      p.emplace_back("dds.sec.auth.builtin.PKI-DH.private_key", uri(files.private_key));
+      p.emplace_back("dds.sec.access.plugin", "builtin.Access-Permissions");
+      p.emplace_back("dds.sec.access.builtin.Access-Permissions.permissions_ca",
+                     uri(files.permissions_ca));
+      p.emplace_back("dds.sec.access.builtin.Access-Permissions.governance", uri(files.governance));
+      p.emplace_back("dds.sec.access.builtin.Access-Permissions.permissions",
+                     uri(files.permissions));
+      p.emplace_back("dds.sec.crypto.plugin", "builtin.AES-GCM-GMAC");
+    }
+    participant_ = f->create_participant(static_cast<fdds::DomainId_t>(test::testDomain()), qos);
+    if (participant_ == nullptr) return;
+    fdds::TypeSupport type(new msg::EndEffectorStatePubSubType());
+    type.register_type(participant_);
+    topic_ =
+        participant_->create_topic("pkm/ee_state", type.get_type_name(), fdds::TOPIC_QOS_DEFAULT);
+    if (topic_ == nullptr) return;
+    if (writer) {
+      auto* pub = participant_->create_publisher(fdds::PUBLISHER_QOS_DEFAULT);
+      writer_ = pub->create_datawriter(topic_, fdds::DATAWRITER_QOS_DEFAULT);
+    } else {
+      auto* sub = participant_->create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT);
+      reader_ = sub->create_datareader(topic_, fdds::DATAREADER_QOS_DEFAULT);
+    }
+  }
+  ~RawProbe() {
+    if (participant_ == nullptr) return;
+    participant_->delete_contained_entities();
+    fdds::DomainParticipantFactory::get_instance()->delete_participant(participant_);
+  }
+  RawProbe(const RawProbe&) = delete;
+  RawProbe& operator=(const RawProbe&) = delete;
+  bool ready() const { return writer_ != nullptr || reader_ != nullptr; }
+  int matched() const {
+    if (writer_ != nullptr) {
+      fdds::PublicationMatchedStatus st;
+      writer_->get_publication_matched_status(st);
+      return st.current_count;
+    }
+    fdds::SubscriptionMatchedStatus st;
+    if (reader_ != nullptr) reader_->get_subscription_matched_status(st);
+    return st.current_count;
+  }
+
+ private:
+  fdds::DomainParticipant* participant_ = nullptr;
+  fdds::Topic* topic_ = nullptr;
+  fdds::DataWriter* writer_ = nullptr;
+  fdds::DataReader* reader_ = nullptr;
+};
+
+// Whether both probes see each other within `timeout` (discovery matches within a fraction
+// of a second here when it works at all).
+bool matchWithin(const RawProbe& a, const RawProbe& b, std::chrono::milliseconds timeout) {
+  const auto until = std::chrono::steady_clock::now() + timeout;
+  while (std::chrono::steady_clock::now() < until) {
+    if (a.matched() > 0 && b.matched() > 0) return true;
+    std::this_thread::sleep_for(50ms);  // polling a status with a deadline, not a synchronisation
+  }
+  return false;
+}
+
+TEST(SecuredDiscovery, FastDds291SecuredClientsOfADiscoveryServerDiscoverNothing) {
+  const int port = 30000 + static_cast<int>(getpid() % 20000);
+  test::Child server({"/usr/bin/env", "fastdds", "discovery", "-i", "0", "-l", "127.0.0.1", "-p",
+                      std::to_string(port)});
+  ASSERT_TRUE(server.readUntil("Server is running", kSafety)) << server.out() << server.err();
+  {
+    RawProbe w("pkm_participant", "", port, true);
+    RawProbe r("pkm_participant", "", port, false);
+    ASSERT_TRUE(w.ready() && r.ready());
+    EXPECT_TRUE(matchWithin(w, r, 20s)) << "unsecured clients of the server do not match";
+  }
+  {
+    RawProbe w("pkm_participant_secured", "estimator", 0, true);
+    RawProbe r("pkm_participant_secured", "monitor", 0, false);
+    ASSERT_TRUE(w.ready() && r.ready());
+    EXPECT_TRUE(matchWithin(w, r, 20s)) << "secured participants over unicast peers do not match";
+  }
+  {
+    RawProbe w("pkm_participant", "estimator", port, true);
+    RawProbe r("pkm_participant", "monitor", port, false);
+    ASSERT_TRUE(w.ready() && r.ready());
+    EXPECT_FALSE(matchWithin(w, r, 5s))
+        << "secured clients matched through an unsecured Discovery Server: this Fast DDS can do "
+           "what 2.9.1 cannot (lift the refusal in libs/dds applyDiscovery)";
+  }
+  kill(server.pid(), SIGINT);
+  server.wait(kSafety);
+}
+
+// pkm refuses the combination with one line and exit 1 (a service and the command line alike),
+// naming the option or variable, never a silent hang.
+TEST(SecuredDiscovery, ADiscoveryServerWithSecurityIsOneLineAndExitOne) {
+  const auto cli = secured(Pki::dir().string(), "operator",
+                           "status --wait-ready --timeout 1 --discovery-server 127.0.0.1:11811");
+  EXPECT_EQ(cli.exit_code, 1) << cli.err;
+  EXPECT_EQ(lines(cli.err), "1") << cli.err;
+  EXPECT_NE(cli.err.find("--discovery-server with DDS Security"), std::string::npos) << cli.err;
+  EXPECT_NE(cli.err.find("no secure Discovery Server"), std::string::npos) << cli.err;
+  const auto service =
+      test::runCommand("PKM_DISCOVERY_SERVER=127.0.0.1:11811 " + std::string(PKM_ESTIMATOR) +
+                       " --config " + PKM_RIG_CONFIG + domainArg() + " --dds-profiles " +
+                       PKM_PROFILES + " --security " + Pki::dir().string());
+  EXPECT_EQ(service.exit_code, 1) << service.err;
+  EXPECT_EQ(lines(service.err), "1") << service.err;
+  EXPECT_NE(service.err.find("PKM_DISCOVERY_SERVER with DDS Security"), std::string::npos)
+      << service.err;
+}
+
+// A site profile that discovers over multicast brings Fast DDS 2.9.1's handshake race back:
+// the service says so once at start-up, in its security line; the secured default does not.
+TEST(SecuredDiscovery, AMulticastProfileWithSecurityIsWarnedAboutAtStartUp) {
+  const std::string warning = "discovers over multicast with DDS Security";
+  for (const std::string profile : {"pkm_participant", ""}) {
+    std::vector<std::string> argv = {PKM_ESTIMATOR,
+                                     "--config",
+                                     PKM_RIG_CONFIG,
+                                     "--domain",
+                                     std::to_string(test::testDomain()),
+                                     "--dds-profiles",
+                                     PKM_PROFILES,
+                                     "--security",
+                                     Pki::dir().string()};
+    if (!profile.empty()) argv.insert(argv.end(), {"--dds-participant", profile});
+    test::Child estimator(argv);
+    ASSERT_TRUE(estimator.readUntil("DDS Security on", kSafety))
+        << estimator.out() << estimator.err();
+    // The rest of that line (one spdlog line; the pipe may deliver it in pieces).
+    const auto lineDone = [&] {
+      const std::string all = estimator.out() + estimator.err();
+      return all.find('\n', all.find("DDS Security on")) != std::string::npos;
+    };
+    for (int i = 0; i < 50 && !lineDone(); ++i) estimator.pumpFor(100ms);
+    const std::string said = estimator.out() + estimator.err();
+    if (profile.empty()) {
+      EXPECT_EQ(said.find(warning), std::string::npos) << said;
+    } else {
+      EXPECT_NE(said.find("warning: participant profile 'pkm_participant' " + warning),
+                std::string::npos)
+          << said;
+    }
+    kill(estimator.pid(), SIGINT);
+    estimator.wait(kSafety);
+  }
 }
 
 }  // namespace

@@ -119,7 +119,7 @@ DiscoverySnapshot discover(const dds::ParticipantOptions& options,
     throw DdsError(profiles_file + ": no participant profile '" + profile + "'");
   }
   qos.name(options.name);
-  applyDiscoveryServers(qos, options);
+  applyDiscovery(qos, options);
   applySecurity(qos, options);
   Listener listener;
   DomainParticipant* p =

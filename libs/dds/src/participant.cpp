@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include <fastdds/rtps/attributes/ServerAttributes.h>
+#include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
 #include <fastrtps/utils/IPLocator.h>
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
@@ -160,6 +161,95 @@ DiscoveryServerSetup applyDiscoveryServers(DomainParticipantQos& qos,
                                  std::to_string(a.port));
   }
   return setup;
+}
+
+std::vector<std::string> parsePeers(const std::string& text, const std::string& what) {
+  std::vector<std::string> out;
+  std::size_t begin = 0;
+  while (true) {
+    const std::size_t end = text.find(';', begin);
+    const std::string entry = text.substr(begin, end == std::string::npos ? end : end - begin);
+    if (!entry.empty()) {
+      in_addr addr{};
+      if (inet_pton(AF_INET, entry.c_str(), &addr) != 1) {
+        throw DdsError(what + ": '" + text + "' is not a peer list IP[;IP] ('" + entry +
+                       "' is not an IPv4 address)");
+      }
+      out.push_back(entry);
+    }
+    if (end == std::string::npos) break;
+    begin = end + 1;
+  }
+  if (out.empty())
+    throw DdsError(what + ": '" + text + "' is not a peer list IP[;IP] (no address)");
+  return out;
+}
+
+std::string defaultPeers() {
+  const char* env = std::getenv("PKM_DDS_PEERS");
+  return env == nullptr ? "" : env;
+}
+
+namespace {
+
+// The unicast initial peers: each address stands for the metatraffic unicast ports of
+// participant ids 0..31 on that host (RTPS 2.2 9.6.1.1: 7400 + 250 domain + 10 + 2 id), which
+// is the UDPv4 transport's maxInitialPeersRange: the transports get a copy with 32 (Fast DDS's
+// default is 4, fewer than one host's pkm participants).
+void applyPeers(DomainParticipantQos& qos, const ParticipantOptions& options) {
+  std::string what = "ParticipantOptions::peers";
+  std::string text = options.peers;
+  if (text.empty()) {
+    text = defaultPeers();
+    what = "PKM_DDS_PEERS";
+  }
+  if (text.empty()) return;
+  auto& builtin = qos.wire_protocol().builtin;
+  for (const std::string& ip : parsePeers(text, what)) {
+    rtps::Locator_t locator;
+    locator.kind = LOCATOR_KIND_UDPv4;
+    rtps::IPLocator::setIPv4(locator, ip);
+    builtin.initialPeersList.push_back(locator);
+  }
+  for (auto& t : qos.transport().user_transports) {
+    if (auto* udp = dynamic_cast<eprosima::fastdds::rtps::UDPv4TransportDescriptor*>(t.get());
+        udp != nullptr && udp->maxInitialPeersRange < 32) {
+      auto copy = std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>(*udp);
+      copy->maxInitialPeersRange = 32;
+      t = copy;
+    }
+  }
+}
+
+}  // namespace
+
+DiscoveryServerSetup applyDiscovery(DomainParticipantQos& qos, const ParticipantOptions& options) {
+  applyPeers(qos, options);
+  DiscoveryServerSetup servers = applyDiscoveryServers(qos, options);
+  if (!servers.descriptions.empty() && !resolveSecurity(options).dir.empty()) {
+    std::string source = options.discovery_servers.empty() ? "" : "--discovery-server";
+    if (source.empty()) defaultDiscoveryServers(&source);
+    throw DdsError(source +
+                   " with DDS Security: Fast DDS 2.9.1 has no secure Discovery Server "
+                   "(secured clients of one discover nothing; it came in 2.10): list the hosts "
+                   "as unicast peers instead (PKM_DDS_PEERS=IP;IP, deploy/security/README.md)");
+  }
+  return servers;
+}
+
+std::string securedMulticastWarning(const DomainParticipantQos& qos,
+                                    const ParticipantOptions& options) {
+  if (resolveSecurity(options).dir.empty()) return "";
+  const auto& builtin = qos.wire_protocol().builtin;
+  if (builtin.discovery_config.discoveryProtocol != rtps::DiscoveryProtocol_t::SIMPLE) return "";
+  // Fast DDS adds its default metatraffic multicast locator when the profile sets neither list.
+  const bool multicast = !builtin.metatrafficMulticastLocatorList.empty() ||
+                         builtin.metatrafficUnicastLocatorList.empty();
+  if (!multicast) return "";
+  return "warning: participant profile '" + participantProfile(options) +
+         "' discovers over multicast with DDS Security: Fast DDS 2.9.1 can leave a pair of "
+         "participants unauthenticated for good (use pkm_participant_secured and PKM_DDS_PEERS; "
+         "deploy/dds/pkm-profiles.xml)";
 }
 
 SecuritySetting resolveSecurity(const ParticipantOptions& options) {
@@ -313,11 +403,13 @@ Participant::Participant(const ParticipantOptions& options)
   }
   if (!options.name.empty()) qos.name(options.name);
   if (statisticsFrom(options.statistics)) enableStatistics(qos);
-  servers_ = applyDiscoveryServers(qos, options);
+  servers_ = applyDiscovery(qos, options);
+  const std::string multicast_warning = securedMulticastWarning(qos, options);
   const SecuritySetting security = resolveSecurity(options);
   security_identity_ = applySecurity(qos, options);
   if (!security_identity_.empty()) {
     permissions_file_ = securityFiles(security.dir, security.identity).permissions;
+    security_dir_ = security.dir;
   }
   registerTypes();  // before discovery threads exist (see topics.cpp)
   watch_ = std::make_unique<DiscoveryWatch>();
@@ -335,7 +427,10 @@ Participant::Participant(const ParticipantOptions& options)
   if (publisher_ == nullptr || subscriber_ == nullptr) {
     throw DdsError("cannot create the DDS publisher / subscriber");
   }
-  if (options.on_created) options.on_created(securityNotice(options));
+  if (options.on_created) {
+    options.on_created(securityNotice(options) +
+                       (multicast_warning.empty() ? "" : "; " + multicast_warning));
+  }
 }
 
 Participant::~Participant() {
@@ -353,6 +448,11 @@ std::vector<std::string> Participant::unansweredDiscoveryServers() const {
     if (!watch_->present.contains(servers_.prefixes[i])) out.push_back(servers_.descriptions[i]);
   }
   return out;
+}
+
+bool Participant::mayPublish(const std::string& name) const {
+  if (security_identity_.empty()) return true;
+  return dds::mayPublish(securityFiles(security_dir_, security_identity_), wireTopicName(name));
 }
 
 std::string Participant::wireTopicName(const std::string& topic) const {

@@ -1,5 +1,7 @@
 #include "pkm/dds/security.hpp"
 
+#include <fnmatch.h>
+
 #include <openssl/bio.h>
 #include <openssl/err.h>
 #include <openssl/evp.h>
@@ -287,6 +289,28 @@ void checkSecurityFiles(const SecurityFiles& f) {
   const std::string permissions =
       verifiedSmime(f.permissions, permissions_ca.get(), f.permissions_ca, "permissions");
   requireGrant(permissions, f.permissions, subjectOf(cert.get()), f.identity);
+}
+
+bool mayPublish(const SecurityFiles& f, const std::string& topic) {
+  const X509Ptr permissions_ca = loadCertificate(f.permissions_ca, "permissions CA");
+  const std::string permissions =
+      verifiedSmime(f.permissions, permissions_ca.get(), f.permissions_ca, "permissions");
+  const std::string want =
+      normalizeSubject(subjectOf(loadCertificate(f.certificate, "identity certificate").get()));
+  for (const std::string& grant : elements(permissions, "grant")) {
+    const auto names = elements(grant, "subject_name");
+    if (names.empty() || normalizeSubject(trim(names.front())) != want) continue;
+    if (!elements(grant, "deny_rule").empty()) return true;  // rule order: Fast DDS decides
+    for (const std::string& rule : elements(grant, "allow_rule")) {
+      for (const std::string& pub : elements(rule, "publish")) {
+        for (const std::string& pattern : elements(pub, "topic")) {
+          if (fnmatch(trim(pattern).c_str(), topic.c_str(), 0) == 0) return true;
+        }
+      }
+    }
+    return false;
+  }
+  return false;  // no grant: checkSecurityFiles refuses the identity before this matters
 }
 
 std::string defaultSecurityDir() {

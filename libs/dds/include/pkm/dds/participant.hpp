@@ -49,6 +49,13 @@ std::vector<DiscoveryServerAddress> parseDiscoveryServers(const std::string& tex
 /// *source receives the variable's name (or "").
 std::string defaultDiscoveryServers(std::string* source = nullptr);
 
+/// Parses "IP[;IP...]" (IPv4 addresses, ';'-separated, empty entries skipped). `what` names the
+/// option or variable in the error. Throws DdsError with one line on a malformed list.
+std::vector<std::string> parsePeers(const std::string& text, const std::string& what);
+
+/// $PKM_DDS_PEERS, else "".
+std::string defaultPeers();
+
 /// ROS 2 names (what rmw_fastrtps and rmw_cyclonedds put on the wire for a ROS 2 topic and
 /// message type): "pkm/ee_state" -> "rt/pkm/ee_state" (ROS 2 topic /pkm/ee_state), and
 /// "pkm::msg::EndEffectorState" -> "pkm::msg::dds_::EndEffectorState_" (ROS 2 type
@@ -80,6 +87,12 @@ struct ParticipantOptions {
   /// in it (GUID prefix of server id i as `fastdds discovery -i i` makes it).
   std::string discovery_servers;
   DiscoveryRole discovery_role = DiscoveryRole::kClient;
+  /// Unicast initial peers "IP[;IP...]" (parsePeers): the hosts whose participants this one
+  /// announces itself to, besides the profile's own initial peers (every participant id 0..31 of
+  /// each). What a site without multicast needs, and with DDS Security the only way across hosts
+  /// on Fast DDS 2.9.1. Empty: $PKM_DDS_PEERS (how services, `pkm launch`, the command line and
+  /// the benches take it); none at all: the profile's.
+  std::string peers;
   /// DDS Security (security.hpp): a directory made by deploy/security/make-pki.sh. Empty:
   /// $PKM_SECURITY; none at all: an unsecured participant, as without security.
   std::string security_dir;
@@ -143,6 +156,9 @@ class Participant {
   /// The DDS Security identity and permissions file in force ("" when unsecured).
   const std::string& securityIdentity() const { return security_identity_; }
   const std::string& permissionsFile() const { return permissions_file_; }
+  /// Whether this participant may publish the pkm topic `name` (under wireTopicName(name)):
+  /// always unsecured; secured, what its grant allows (mayPublish in security.hpp).
+  bool mayPublish(const std::string& name) const;
   /// The Discovery Servers from which no announcement has arrived yet (or whose lease
   /// lapsed), described as discoveryServers() does.
   std::vector<std::string> unansweredDiscoveryServers() const;
@@ -164,6 +180,7 @@ class Participant {
   DiscoveryServerSetup servers_;
   std::string security_identity_;
   std::string permissions_file_;
+  std::string security_dir_;
   std::unique_ptr<DiscoveryWatch> watch_;  ///< outlives participant_ (declared before it)
   eprosima::fastdds::dds::DomainParticipant* participant_ = nullptr;
   eprosima::fastdds::dds::Publisher* publisher_ = nullptr;

@@ -30,6 +30,14 @@ SecurityFiles securityFiles(const std::string& dir, const std::string& identity)
 /// Throws DdsError with one line "FILE: reason" on the first failure.
 void checkSecurityFiles(const SecurityFiles& files);
 
+/// Whether the grant of the identity's certificate subject in the permissions document allows
+/// publishing `topic` (its allow rules' <publish> topic expressions, fnmatch patterns as DDS
+/// Security's; default DENY). A grant with deny rules is left to Fast DDS (true). For a tool
+/// that can do without a writer it may not have (a read-only monitor's readiness check),
+/// instead of asking Fast DDS and having it log a security error. Throws DdsError as
+/// checkSecurityFiles does when the files are bad.
+bool mayPublish(const SecurityFiles& files, const std::string& topic);
+
 /// $PKM_SECURITY, else "" (security off).
 std::string defaultSecurityDir();
 /// $PKM_IDENTITY, else "".
