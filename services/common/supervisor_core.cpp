@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <exception>
 #include <sstream>
 
@@ -29,6 +30,34 @@ const char* modeName(Mode m) noexcept {
       return "FAULT";
   }
   return "?";
+}
+
+// The drive fault table of the header, most specific entries first.
+DriveFaultClass driveFaultReaction(std::uint32_t fault_code) noexcept {
+  struct Entry {
+    std::uint16_t code, mask;
+    DriveFaultReaction reaction;
+    const char* text;
+  };
+  using R = DriveFaultReaction;
+  static constexpr Entry kTable[] = {
+      {0x2310, 0xFFFF, R::kDegraded, "over-current"},
+      {0x2000, 0xF000, R::kDegraded, "current"},
+      {0x4310, 0xFFFF, R::kDegraded, "over-temperature"},
+      {0x4000, 0xF000, R::kDegraded, "temperature"},
+      {0x8611, 0xFFFF, R::kFault, "following error"},
+      {0x8600, 0xFF00, R::kFault, "position controller"},
+      {0x7121, 0xFFFF, R::kFault, "motor blocked"},
+      {0x7300, 0xFF00, R::kFault, "sensor"},
+      {0x3000, 0xF000, R::kFault, "voltage"},
+  };
+  constexpr std::uint32_t kSourceDrive = 1;  // FaultSource::kDrive of drive_network.hpp
+  if ((fault_code >> 16) != kSourceDrive) return {};
+  const auto code = static_cast<std::uint16_t>(fault_code & 0xFFFFU);
+  for (const Entry& e : kTable) {
+    if ((code & e.mask) == e.code) return {e.reaction, e.text};
+  }
+  return {};
 }
 
 const char* SupervisorCore::peerName(Peer p) {
@@ -157,7 +186,14 @@ SupervisorStatus SupervisorCore::onOperator(OperatorAction action, int joint,
   return SupervisorStatus::kOk;
 }
 
-SupervisorStatus SupervisorCore::onDriveFaults(std::span<const int> faulted_joints) {
+SupervisorStatus SupervisorCore::onDriveFaults(std::span<const int> faulted_joints,
+                                               std::span<const std::uint32_t> fault_codes) {
+  if (!fault_codes.empty() && fault_codes.size() != faulted_joints.size()) {
+    return SupervisorStatus::kRejected;
+  }
+  for (int j : faulted_joints) {
+    if (j < 0 || j >= kin::kMaxJoints) return SupervisorStatus::kRejected;
+  }
   // The same set as before? (compared without building one: the cycle does not allocate)
   bool same = true;
   for (int j : faulted_joints) same = same && drive_faulted_.contains(j);
@@ -165,9 +201,29 @@ SupervisorStatus SupervisorCore::onDriveFaults(std::span<const int> faulted_join
     same =
         same && std::find(faulted_joints.begin(), faulted_joints.end(), j) != faulted_joints.end();
   }
-  if (same) return SupervisorStatus::kOk;
-  drive_faulted_ = std::set<int>(faulted_joints.begin(), faulted_joints.end());
-  refreshFaults(drive_faulted_.empty() ? "drive fault cleared" : "drive fault reported");
+  if (!same) {
+    drive_faulted_ = std::set<int>(faulted_joints.begin(), faulted_joints.end());
+    refreshFaults(drive_faulted_.empty() ? "drive fault cleared" : "drive fault reported");
+  }
+  // The drive fault table: a FAULT-class code not reported before stops the stack (unless it
+  // is stopped already: ESTOP for fewer than two drives stays ESTOP).
+  std::array<std::uint32_t, kin::kMaxJoints> now{};
+  int first_new = -1;
+  for (std::size_t i = 0; i < faulted_joints.size(); ++i) {
+    const std::uint32_t code = fault_codes.empty() ? 0U : fault_codes[i];
+    if (driveFaultReaction(code).reaction != DriveFaultReaction::kFault) continue;
+    const auto j = static_cast<std::size_t>(faulted_joints[i]);
+    now[j] = code;
+    if (fault_class_code_[j] != code && first_new < 0) first_new = faulted_joints[i];
+  }
+  fault_class_code_ = now;
+  if (first_new >= 0 && !stopped()) {
+    const std::uint32_t code = now[static_cast<std::size_t>(first_new)];
+    char hex[8];
+    std::snprintf(hex, sizeof hex, "%04X", static_cast<unsigned>(code & 0xFFFFU));
+    setMode(Mode::kFault, model::jointName(first_new, m_.numChains()) + ": drive fault " + hex +
+                              "h " + driveFaultReaction(code).text + " (drive fault table: FAULT)");
+  }
   return SupervisorStatus::kOk;
 }
 

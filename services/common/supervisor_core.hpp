@@ -13,8 +13,33 @@
 //  - the accepted trajectory's end passed while RUNNING: READY (or DEGRADED).
 // A peer that was alive and is lost: ESTOP naming every lost peer. Drive faults (reported by
 // the gateway or marked by the operator) switch to the remaining drives (DEGRADED, paper
-// Example 2); fewer than two left: ESTOP. Leaving HOLD, ESTOP or FAULT takes an operator
-// reset with every peer alive.
+// Example 2); fewer than two left: ESTOP. Some drive faults stop the stack instead (FAULT),
+// by the table below. Leaving HOLD, ESTOP or FAULT takes an operator reset with every peer alive.
+//
+// Drive fault table (driveFaultReaction): the reaction to a faulted drive by the fault_code
+// drive_status reports for it, (source << 16) | code (drive_network.hpp: source 1 is the
+// drive's own EMCY / 603Fh, with a CiA 301 / CiA 402 emergency error code). The faulted drive
+// gets no torque in either case.
+//   source 1 (drive), code        class                       supervisor
+//   2310h, 2xxxh                  over-current, current       DEGRADED: the drive's own power
+//                                                             stage; its joint goes passive,
+//                                                             the others carry on (Example 2)
+//   4310h, 4xxxh                  over-temperature            DEGRADED (the same)
+//   8611h, 86xxh                  following error, position   FAULT: on a closed-loop mechanism
+//                                 controller                  an axis that cannot follow means
+//                                                             the mechanism is blocked or hit
+//                                                             something; the other drives would
+//                                                             push against it
+//   7121h                         motor blocked               FAULT (the same)
+//   73xxh                         sensor (encoder)            FAULT: the estimator needs every
+//                                                             joint's encoder, passive or not
+//   3xxxh                         voltage (DC link)           FAULT: the drives share the supply
+//   anything else, and every gateway-side source (heartbeat, PDO, state machine, bus, start-up;
+//   sources 2..6) or the sim gateway's codes (source 0)        DEGRADED
+// Fewer than two drives left is ESTOP whatever the class (it overrides FAULT). A FAULT names the
+// joint, its code and class. The operator's reset acknowledges a FAULT-class code: it stays in
+// the faulted set (DEGRADED while it lasts) and stops the stack again only if it clears and
+// comes back, or another such code appears.
 //
 // onEstimate(), onDriveFaults() and watchPeers() are the cycle (control rate): they do not
 // allocate unless the mode or the fault set changes (an event). onOperator() and
@@ -63,6 +88,15 @@ struct EstimateSample {
   long long time_ns = 0;                        ///< stamp of the joint_state it derives from
 };
 
+/// The supervisor's reaction to one faulted drive (the drive fault table above).
+enum class DriveFaultReaction : std::uint8_t { kDegraded, kFault };
+struct DriveFaultClass {
+  DriveFaultReaction reaction = DriveFaultReaction::kDegraded;
+  const char* text = "drive fault";  ///< static storage
+};
+/// The drive fault table, for a drive_status fault_code ((source << 16) | code).
+DriveFaultClass driveFaultReaction(std::uint32_t fault_code) noexcept;
+
 /// What a call did with its input.
 enum class SupervisorStatus : std::uint8_t {
   kOk = 0,
@@ -87,8 +121,11 @@ class SupervisorCore {
   /// Operator command (an event). kRejected for an action out of range, or a joint to mark
   /// or clear that is not actuated.
   SupervisorStatus onOperator(OperatorAction action, int joint, const PeerLiveness& alive);
-  /// The joints whose drive reports a fault in the newest joint_state.
-  SupervisorStatus onDriveFaults(std::span<const int> faulted_joints);
+  /// The joints whose drive reports a fault in the newest joint_state, and (when known, else
+  /// empty or 0) each one's drive_status fault_code: the drive fault table decides between
+  /// DEGRADED and FAULT. kRejected when codes is neither empty nor of the joints' size.
+  SupervisorStatus onDriveFaults(std::span<const int> faulted_joints,
+                                 std::span<const std::uint32_t> fault_codes = {});
   /// The newest estimate: singularity margin, workspace and residual. kRejected for an
   /// invalid, wrongly sized or non-finite one.
   SupervisorStatus onEstimate(const EstimateSample& e, const PeerLiveness& alive);
@@ -142,6 +179,8 @@ class SupervisorCore {
   std::vector<int> active_joints_;
   std::set<int> faulted_, operator_faulted_, drive_faulted_;
   std::set<std::uint32_t> seen_ids_;
+  /// Per ambient joint: the FAULT-class code last reported (0: none), acknowledged or not.
+  std::array<std::uint32_t, kin::kMaxJoints> fault_class_code_{};
   std::vector<SupervisorNote> notes_;
   Mode mode_ = Mode::kInit;
   std::string reason_ = "waiting for the gateway and the estimator";

@@ -47,6 +47,7 @@ struct SupervisorNode::Impl {
         state_writer(participant, dds::kSupervisorStateTopic, "supervisor_state_writer"),
         sing_writer(participant, dds::kSingularityTopic, "singularity_writer") {
     faulted_joints.reserve(kin::kMaxJoints);
+    faulted_codes.reserve(kin::kMaxJoints);
   }
 
   // A peer watched through one of its writers: alive while its liveliness is asserted or
@@ -85,15 +86,31 @@ struct SupervisorNode::Impl {
     while (js_reader.take(js)) any = true;
     if (!any) return;
     faulted_joints.clear();
+    faulted_codes.clear();
     const std::size_t n = std::min(js.joint().size(), js.drive_state().size());
     for (std::size_t k = 0; k < n; ++k) {
-      if (js.drive_state()[k] == msg::DRIVE_FAULT) faulted_joints.push_back(js.joint()[k]);
+      if (js.drive_state()[k] != msg::DRIVE_FAULT) continue;
+      const int j = js.joint()[k];
+      faulted_joints.push_back(j);
+      faulted_codes.push_back(
+          j >= 0 && j < kin::kMaxJoints ? status_codes[static_cast<std::size_t>(j)] : 0U);
     }
-    core.onDriveFaults(faulted_joints);
+    if (core.onDriveFaults(faulted_joints, faulted_codes) == SupervisorStatus::kRejected) {
+      js_reader.countRejected();
+    }
   }
 
+  // The fault codes per joint of the newest drive_status, for the drive fault table.
   void pollDriveStatus() {
     while (status_reader.take(drive_status)) {
+      status_codes.fill(0U);
+      const std::size_t n = std::min(drive_status.joint().size(), drive_status.fault_code().size());
+      for (std::size_t k = 0; k < n; ++k) {
+        const int j = drive_status.joint()[k];
+        if (j >= 0 && j < kin::kMaxJoints) {
+          status_codes[static_cast<std::size_t>(j)] = drive_status.fault_code()[k];
+        }
+      }
     }
   }
 
@@ -158,6 +175,8 @@ struct SupervisorNode::Impl {
   dds::Writer<msg::SupervisorState> state_writer;
   dds::Writer<msg::SingularityStatus> sing_writer;
   std::vector<int> faulted_joints;
+  std::vector<std::uint32_t> faulted_codes;
+  std::array<std::uint32_t, kin::kMaxJoints> status_codes{};
   msg::SupervisorState state;
   msg::JointState js;
   msg::EndEffectorState ee;
@@ -178,8 +197,8 @@ int SupervisorNode::run(const std::atomic<bool>& stop) {
   while (!stop.load()) {
     s.ee_reader.wait(std::chrono::milliseconds(10));
     s.pollOperator();
+    s.pollDriveStatus();  // first: the codes of the faults joint_state shows
     s.pollJointState();
-    s.pollDriveStatus();
     s.pollEstimate();
     s.pollTrajectories();
     s.core.watchPeers(s.liveness());

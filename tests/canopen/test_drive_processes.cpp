@@ -282,8 +282,10 @@ TEST(DriveStack, TracksTheDemoCircleWithinTwiceTheSimGatewayStack) {
       << "CAN stack " << can_rms << " m vs sim gateway stack " << sim_rms << " m";
 }
 
-// A drive fault on the bus reaches the supervisor through joint_state: degraded mode with the
-// remaining two drives (the paper's redundancy), a second fault leaves fewer than two: ESTOP.
+// A drive fault on the bus reaches the supervisor through joint_state and drive_status, and the
+// drive fault table (supervisor_core.hpp) decides: over-current is degraded mode with the
+// remaining two drives (the paper's redundancy), a following error stops the stack (FAULT),
+// and a fault that leaves fewer than two drives is an ESTOP.
 TEST(DriveStack, DriveFaultsDegradeThenStopTheStack) {
   const std::string dir = DriveProcesses::dir();
   Emulator emulator(dir);
@@ -297,6 +299,15 @@ TEST(DriveStack, DriveFaultsDegradeThenStopTheStack) {
   msg::SupervisorState s;
   ASSERT_TRUE(stack.waitMode(msg::MODE_DEGRADED, 20s, &s)) << logs();
   EXPECT_EQ(s.active_joints(), (std::vector<int>{0, 1})) << "theta3 dropped";
+  // The reset clears the drive's fault: every drive back.
+  stack.operatorCommand(msg::OPERATOR_RESET);
+  ASSERT_TRUE(stack.waitMode(msg::MODE_READY, 20s, &s)) << logs();
+  stack.operatorCommand(msg::OPERATOR_ENABLE);
+  // EMCY 8611h following error of node 2: FAULT, naming the joint, the code and the class.
+  EXPECT_EQ(emulator.command("fault 2 0x8611").rfind("ok", 0), 0U);
+  ASSERT_TRUE(stack.waitMode(msg::MODE_FAULT, 20s, &s)) << logs();
+  EXPECT_NE(s.reason().find("theta2: drive fault 8611h following error"), std::string::npos)
+      << s.reason();
   EXPECT_EQ(emulator.command("fault 1 0x7305").rfind("ok", 0), 0U);
   ASSERT_TRUE(stack.waitMode(msg::MODE_ESTOP, 20s)) << logs();
   // The gateway quick-stops the last drive at its next cycle.

@@ -103,9 +103,14 @@ TEST(ServiceCoresAllocation, SupervisorCyclesDoNotAllocateInTheSteadyModes) {
   std::vector<EstimateSample> estimates;
   for (int k = 0; k < 100; ++k) estimates.push_back(test::estimateAt(g, circleAt(k)));
   const std::vector<int> none{}, lost{1};
+  const std::vector<std::uint32_t> over_current{0x00012310U};  // the drive fault table: DEGRADED
   const auto cycles = [&](std::span<const int> faults) {
     for (const EstimateSample& e : estimates) {
-      core.onDriveFaults(faults);
+      if (faults.empty()) {
+        core.onDriveFaults(faults);
+      } else {
+        core.onDriveFaults(faults, over_current);
+      }
       core.onEstimate(e, test::kAllAlive);
       core.watchPeers(test::kAllAlive);
     }

@@ -183,6 +183,87 @@ TEST_F(SupervisorCoreTest, DriveFaultsFromTheGatewaySwitchToTheRemainingDrives) 
   EXPECT_EQ(core.reason(), "drive fault reported: fewer than 2 drives left");
 }
 
+// The drive fault table of supervisor_core.hpp, entry by entry (fault_code = source << 16 | code).
+TEST(DriveFaultTable, CiA402CodesOfTheDriveDegradeOrFault) {
+  using R = DriveFaultReaction;
+  struct Case {
+    std::uint32_t code;
+    R reaction;
+    const char* text;
+  };
+  for (const Case& c :
+       {Case{0x00012310U, R::kDegraded, "over-current"}, Case{0x00012320U, R::kDegraded, "current"},
+        Case{0x00014310U, R::kDegraded, "over-temperature"},
+        Case{0x00014210U, R::kDegraded, "temperature"},
+        Case{0x00018611U, R::kFault, "following error"},
+        Case{0x00018612U, R::kFault, "position controller"},
+        Case{0x00017121U, R::kFault, "motor blocked"}, Case{0x00017305U, R::kFault, "sensor"},
+        Case{0x00013210U, R::kFault, "voltage"}, Case{0x00011000U, R::kDegraded, "drive fault"},
+        Case{0x0001FF00U, R::kDegraded, "drive fault"},
+        // gateway-side sources and the sim gateway: DEGRADED whatever the code
+        Case{0x00028130U, R::kDegraded, "drive fault"},
+        Case{0x00048611U, R::kDegraded, "drive fault"},
+        Case{0x00063000U, R::kDegraded, "drive fault"},
+        Case{0x00008611U, R::kDegraded, "drive fault"},
+        Case{0x00006100U, R::kDegraded, "drive fault"}}) {
+    const DriveFaultClass k = driveFaultReaction(c.code);
+    EXPECT_EQ(k.reaction, c.reaction) << std::hex << c.code;
+    EXPECT_STREQ(k.text, c.text) << std::hex << c.code;
+  }
+}
+
+TEST_F(SupervisorCoreTest, AFollowingErrorIsAFaultThatAResetAcknowledges) {
+  bringUp();
+  const std::vector<int> one{1}, none{};
+  const std::vector<std::uint32_t> following{0x00018611U};
+  ASSERT_EQ(core.onDriveFaults(one, following), SupervisorStatus::kOk);
+  EXPECT_EQ(core.mode(), Mode::kFault);
+  EXPECT_EQ(core.reason(), "theta2: drive fault 8611h following error (drive fault table: FAULT)");
+  core.notes().clear();
+  core.onDriveFaults(one, following);  // the same report again: nothing
+  EXPECT_TRUE(core.notes().empty());
+  // The reset acknowledges it: degraded on the two others while the drive stays faulted.
+  core.onOperator(OperatorAction::kReset, -1, kAllAlive);
+  EXPECT_EQ(core.mode(), Mode::kDegraded);
+  EXPECT_EQ(core.activeJoints(), (std::vector<int>{0, 2}));
+  core.onDriveFaults(one, following);
+  EXPECT_EQ(core.mode(), Mode::kDegraded);
+  core.onDriveFaults(none);
+  EXPECT_EQ(core.mode(), Mode::kReady);
+  core.onDriveFaults(one, following);  // back after it had cleared: a new fault
+  EXPECT_EQ(core.mode(), Mode::kFault);
+}
+
+TEST_F(SupervisorCoreTest, OverCurrentAndOverTemperatureDegradeACodeThatComesLaterCanFault) {
+  bringUp();
+  const std::vector<int> one{2};
+  core.onDriveFaults(one, std::vector<std::uint32_t>{0x00012310U});
+  EXPECT_EQ(core.mode(), Mode::kDegraded);
+  EXPECT_EQ(core.activeJoints(), (std::vector<int>{0, 1}));
+  core.onDriveFaults(one, std::vector<std::uint32_t>{0x00014310U});
+  EXPECT_EQ(core.mode(), Mode::kDegraded);
+  // joint_state shows the fault before drive_status brings its code (0: not known yet).
+  const std::vector<int> other{1};
+  core.onDriveFaults(other, std::vector<std::uint32_t>{0U});
+  EXPECT_EQ(core.mode(), Mode::kDegraded);
+  core.onDriveFaults(other, std::vector<std::uint32_t>{0x00017305U});
+  EXPECT_EQ(core.mode(), Mode::kFault);
+  EXPECT_EQ(core.reason(), "theta2: drive fault 7305h sensor (drive fault table: FAULT)");
+}
+
+TEST_F(SupervisorCoreTest, FewerThanTwoDrivesIsAnEstopEvenForAFaultClassCode) {
+  bringUp();
+  const std::vector<int> two{0, 1};
+  core.onDriveFaults(two, std::vector<std::uint32_t>{0x00012310U, 0x00018611U});
+  EXPECT_EQ(core.mode(), Mode::kEstop);
+  EXPECT_EQ(core.reason(), "drive fault reported: fewer than 2 drives left");
+  // Codes that do not match the joints, or a joint out of range: rejected, nothing changes.
+  const std::vector<int> bad{99};
+  EXPECT_EQ(core.onDriveFaults(two, std::vector<std::uint32_t>{1U}), SupervisorStatus::kRejected);
+  EXPECT_EQ(core.onDriveFaults(bad), SupervisorStatus::kRejected);
+  EXPECT_EQ(core.mode(), Mode::kEstop);
+}
+
 TEST_F(SupervisorCoreTest, AnOperatorFaultAndADriveFaultTogetherLeaveTooFewDrives) {
   bringUp();
   core.onOperator(OperatorAction::kMarkFaulted, 0, kAllAlive);
