@@ -72,6 +72,8 @@ drives_can:
   quick_stop_option: 6            # 605Ah: quick stop ramp, stay in quick stop active
   reset_faults_at_startup: false
   velocity_pdo: false             # 606Ch in TPDO2: 1 030 bits/cycle for 3 drives at 1 kHz > 1 Mbit/s
+  sync_counter: 0                 # 1019h: 2..240 = SYNC counter, echoed in statusword bits 14-15
+                                  # (the emulator does; ASSUMED for real drives: 0 matches by cycle only)
   drives:
     - {joint: theta1, node_id: 1, encoder_counts: 20000, gear_ratio: 1.0, direction: 1, zero: 0.0,
        rated_torque: 2.5}

@@ -57,7 +57,7 @@ void DriveEmulator::onFrame(const Frame& f, std::int64_t now_ns, FrameSink& out)
   if (!f.error() && !f.remote() && !f.extended() && f.cobId() == canopen::kSyncCobId) {
     std::uint8_t counter = 0;
     if (canopen::decodeSync(f, counter) == canopen::DecodeStatus::kOk) {
-      onSync(now_ns, out);
+      onSync(now_ns, out, counter);
     } else {
       ++malformed_;
       for (auto& n : nodes_) {
@@ -69,7 +69,7 @@ void DriveEmulator::onFrame(const Frame& f, std::int64_t now_ns, FrameSink& out)
   for (auto& n : nodes_) n->onFrame(f, now_ns, out);
 }
 
-void DriveEmulator::onSync(std::int64_t now_ns, FrameSink& out) {
+void DriveEmulator::onSync(std::int64_t now_ns, FrameSink& out, std::uint8_t counter) {
   ++syncs_;
   // 1. The period that ends now, with the torques held since the last SYNC.
   if (!plant_fault_) {
@@ -80,7 +80,7 @@ void DriveEmulator::onSync(std::int64_t now_ns, FrameSink& out) {
     }
   }
   // 2. The RPDOs received before this SYNC take effect.
-  for (auto& n : nodes_) n->sync(now_ns, out);
+  for (auto& n : nodes_) n->sync(now_ns, out, counter);
   // 3. Torques for the next period, actual values, TPDOs.
   const sim::PlantState& s = plant_.state();
   for (std::size_t k = 0; k < nodes_.size(); ++k) {

@@ -52,7 +52,7 @@ class DriveEmulator {
   bool plantFault() const { return plant_fault_; }
 
  private:
-  void onSync(std::int64_t now_ns, canopen::FrameSink& out);
+  void onSync(std::int64_t now_ns, canopen::FrameSink& out, std::uint8_t counter);
 
   model::Mechanism m_;
   canopen::CanBusConfig can_;

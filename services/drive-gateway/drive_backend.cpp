@@ -34,6 +34,8 @@ const char* eventText(canopen::NetworkEvent::Kind k) {
       return "no TPDO from drive (drive)";
     case E::kPdoMalformed:
       return "malformed TPDO (drive, length)";
+    case E::kPdoLate:
+      return "late TPDO of an earlier SYNC, dropped (drive, SYNC echo, 4: no cycle open)";
     case E::kRefused:
       return "drive does not follow the state machine (drive, CiA 402 state)";
     case E::kDriveFault:
@@ -102,6 +104,9 @@ class DriveBackend final : public GatewayBackend {
 
   // Sends the cycle (RPDOs + SYNC) and waits for the TPDOs.
   void write(const GatewayCommand& c, GatewayContext& ctx) override {
+    // What came in since the last cycle closed, first: a TPDO of that cycle's SYNC that came
+    // too late is counted late here, not taken as this cycle's answer (drive_network.hpp).
+    io_.drain();
     const long long now = io_.nowNs();
     for (int k = 0; k < n_; ++k) network_.setTarget(k, targetFor(k, c.gate, c.tripped), now);
     network_.beginCycle(c.torque.data(), now, out_);
@@ -244,8 +249,11 @@ class DriveBackend final : public GatewayBackend {
       const bool bad = e.kind != canopen::NetworkEvent::kBooted &&
                        e.kind != canopen::NetworkEvent::kHeartbeatBack &&
                        !(e.kind == canopen::NetworkEvent::kEmcy && e.value == 0);
+      const Level level = e.kind == canopen::NetworkEvent::kPdoLate ? Level::kWarn
+                          : bad                                     ? Level::kError
+                                                                    : Level::kInfo;
       ctx.event(
-          bad ? Level::kError : Level::kInfo, eventText(e.kind),
+          level, eventText(e.kind),
           e.drive >= 0 ? network_.config().drives[static_cast<std::size_t>(e.drive)].node_id : -1,
           static_cast<double>(e.value));
     }

@@ -587,12 +587,116 @@ TEST(DriveNetwork, ACycleDoesNotAllocate) {
       to_bus.clear();
       for (const Frame& t : tpdos) r.net->onFrame(t, r.t, to_bus);
       r.net->endCycle(r.t);
+      r.net->onFrame(tpdos[0], r.t, to_bus);  // a late TPDO: counted and dropped
       r.net->poll(r.t, to_bus);
       to_bus.clear();
     }
     allocations = count.count();
   }
   EXPECT_EQ(allocations, 0);
+  EXPECT_EQ(r.net->report(0).late_pdos, 100U);  // the late path ran in the measurement
+}
+
+// Every TPDO matched to its SYNC, with the SYNC counter (1019h = 4): the drives answer SYNC k,
+// but their TPDOs reach the master only after it sent SYNC k + 1. They are counted late and
+// complete nothing; the TPDOs that answer SYNC k + 1 do.
+TEST(DriveNetwork, ATpdoOfAnEarlierSyncIsCountedLateNotTakenForTheNextCycle) {
+  CanRig r([](CanBusConfig& c) { c.network.sync_counter = 4; });
+  r.boot();
+  ASSERT_TRUE(r.net->booted());
+  for (int k = 0; k < 3; ++k) EXPECT_EQ(r.emulator->node(k).dictionary().raw(0x1019, 0), 4U);
+  r.cycles(10, DriveTarget::kEnabled);
+  expectAllUsable(r);
+  // The SYNCs on the bus carry the counter 1, 2, 3, 4, 1, ... (CiA 301 7.2.5).
+  std::vector<int> counters;
+  for (const Frame& f : r.bus.trace()) {
+    if (f.cobId() == 0x080) counters.push_back(f.len == 1 ? f.data[0] : 0);
+  }
+  ASSERT_GE(counters.size(), 10U);
+  for (std::size_t i = 0; i < counters.size(); ++i) {
+    EXPECT_EQ(counters[i], static_cast<int>(i % 4) + 1) << i;
+  }
+  for (int k = 0; k < 3; ++k) {
+    EXPECT_EQ(r.net->report(k).late_pdos, 0U);
+    EXPECT_EQ(r.net->report(k).missed_pdos, 0U);
+    EXPECT_EQ(r.net->feedback(k).statusword & 0xC000U, 0U) << "the echo is stripped";
+  }
+  const double zero[kMaxDrives] = {};
+  // Cycle k: the drives get SYNC k and answer; the master sees nothing in its window.
+  r.setTargets(DriveTarget::kEnabled);
+  r.net->beginCycle(zero, r.t, r.master_out);
+  Frame f;
+  while (r.emu_ep->receive(f) == IoStatus::kOk) r.emulator->onFrame(f, r.t, r.emu_out);
+  r.net->endCycle(r.t);
+  r.t += r.can.network.period_ns;
+  std::vector<Frame> late;
+  while (r.master_ep->receive(f) == IoStatus::kOk) late.push_back(f);
+  ASSERT_GE(late.size(), 3U);
+  // Cycle k + 1: SYNC k + 1 goes out, then the answers to SYNC k come in.
+  r.setTargets(DriveTarget::kEnabled);
+  r.net->beginCycle(zero, r.t, r.master_out);
+  for (const Frame& l : late) r.net->onFrame(l, r.t, r.master_out);
+  EXPECT_FALSE(r.net->cycleComplete()) << "TPDOs of SYNC k taken as answers to SYNC k + 1";
+  for (int k = 0; k < 3; ++k) {
+    EXPECT_FALSE(r.net->feedback(k).fresh) << k;
+    EXPECT_EQ(r.net->report(k).late_pdos, 1U) << k;
+  }
+  r.pump();  // the drives answer SYNC k + 1
+  EXPECT_TRUE(r.net->cycleComplete());
+  r.net->endCycle(r.t);
+  for (int k = 0; k < 3; ++k) {
+    EXPECT_TRUE(r.net->feedback(k).fresh) << k;
+    EXPECT_EQ(r.net->report(k).missed_pdos, 1U) << "cycle k missed its TPDO, drive " << k;
+    EXPECT_EQ(r.net->report(k).late_pdos, 1U) << k;
+  }
+  int late_events = 0;
+  NetworkEvent e;
+  while (r.net->nextEvent(e)) late_events += e.kind == NetworkEvent::kPdoLate ? 1 : 0;
+  EXPECT_EQ(late_events, 3);  // one per drive
+  r.cycles(5, DriveTarget::kEnabled);
+  expectAllUsable(r);  // one late cycle is no fault (missed_pdo_limit 3)
+  for (int k = 0; k < 3; ++k) EXPECT_EQ(r.net->report(k).late_pdos, 1U);
+}
+
+// Without a SYNC counter, the cycle boundary: TPDOs that come after the cycle closed (the
+// gateway receives them before it sends the next SYNC) are late, their data dropped.
+TEST(DriveNetwork, ATpdoAfterItsCycleClosedIsLateWithoutASyncCounter) {
+  CanRig r;
+  r.boot();
+  r.cycles(10, DriveTarget::kEnabled);
+  expectAllUsable(r);
+  const double tau[kMaxDrives] = {1.0, -1.0, 1.0};
+  r.cycles(50, DriveTarget::kEnabled, tau);  // moving: every TPDO has a new position
+  const std::int32_t before = r.net->feedback(0).position_counts;
+  r.setTargets(DriveTarget::kEnabled);
+  r.net->beginCycle(tau, r.t, r.master_out);
+  Frame f;
+  while (r.emu_ep->receive(f) == IoStatus::kOk) r.emulator->onFrame(f, r.t, r.emu_out);
+  r.net->endCycle(r.t);
+  std::vector<Frame> late;
+  while (r.master_ep->receive(f) == IoStatus::kOk) late.push_back(f);
+  bool moved = false;  // the late TPDO of drive 1 carries a new position (else this proves nothing)
+  for (const Frame& l : late) {
+    moved = moved || (l.cobId() == tpdoCobId(1, 1) &&
+                      static_cast<std::int32_t>(getU32(&l.data[2])) != before);
+  }
+  ASSERT_TRUE(moved);
+  for (const Frame& l : late) r.net->onFrame(l, r.t, r.master_out);  // after the cycle closed
+  for (int k = 0; k < 3; ++k) {
+    EXPECT_EQ(r.net->report(k).late_pdos, 1U) << k;
+    EXPECT_EQ(r.net->report(k).missed_pdos, 1U) << k;
+  }
+  EXPECT_EQ(r.net->feedback(0).position_counts, before) << "a late TPDO's data was taken";
+  r.t += r.can.network.period_ns;
+  r.cycle(tau);
+  EXPECT_TRUE(r.net->feedback(0).fresh);
+  EXPECT_NE(r.net->feedback(0).position_counts, before);
+  expectAllUsable(r);
+  // 1019h out of range is refused by the master's configuration.
+  NetworkConfig bad = r.can.network;
+  bad.sync_counter = 1;
+  DriveNetwork net;
+  EXPECT_THROW(net.configure(bad), std::invalid_argument);
 }
 
 }  // namespace

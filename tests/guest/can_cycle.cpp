@@ -77,6 +77,8 @@ const char* eventName(canopen::NetworkEvent::Kind k) {
       return "pdo-missing";
     case E::kPdoMalformed:
       return "pdo-malformed";
+    case E::kPdoLate:
+      return "pdo-late";
     case E::kRefused:
       return "refused";
     case E::kDriveFault:
@@ -242,6 +244,7 @@ class Driver {
                          now);
       tau_[static_cast<std::size_t>(k)] = ok ? torque : 0.0;
     }
+    io_.drain();  // late TPDOs of the last cycle, before this SYNC (drive_network.hpp)
     network_.beginCycle(tau_.data(), now, out_);
     io_.flush();
     io_.serviceFor(can_.tpdo_timeout_ns, [&] { return network_.cycleComplete(); });

@@ -14,7 +14,7 @@ CanBusConfig loadCanConfig(const std::string& path, const model::Mechanism& m) {
       {"transport", "bitrate", "master_node_id", "heartbeat_period_ms", "heartbeat_timeout_ms",
        "master_heartbeat_period_ms", "master_heartbeat_timeout_ms", "sdo_timeout_ms", "sdo_retries",
        "boot_timeout_ms", "transition_timeout_ms", "missed_pdo_limit", "tpdo_timeout_ms",
-       "quick_stop_option", "reset_faults_at_startup", "velocity_pdo", "drives"});
+       "quick_stop_option", "reset_faults_at_startup", "velocity_pdo", "sync_counter", "drives"});
   CanBusConfig c;
   NetworkConfig& n = c.network;
   auto ms = [](const model::Field& f, int lo, int hi) {
@@ -50,6 +50,11 @@ CanBusConfig loadCanConfig(const std::string& path, const model::Mechanism& m) {
   if (auto f = s.child("reset_faults_at_startup"); f.defined())
     n.reset_faults_at_startup = f.boolean();
   if (auto f = s.child("velocity_pdo"); f.defined()) n.velocity_pdo = f.boolean();
+  if (auto f = s.child("sync_counter"); f.defined()) {
+    const int v = f.integer();
+    if (v != 0 && (v < 2 || v > 240)) f.fail("must be 0 (no SYNC counter) or 2..240 (1019h)");
+    n.sync_counter = v;
+  }
   if (n.heartbeat_timeout_ns <= n.heartbeat_period_ms * 1'000'000LL) {
     s.child("heartbeat_timeout_ms").fail("must be longer than heartbeat_period_ms");
   }

@@ -50,9 +50,9 @@ BusLoadBudget busLoadBudget(const NetworkConfig& cfg, double bitrate) {
   const int n = static_cast<int>(cfg.drives.size());
   const int rpdo_bytes = 4, tpdo_bytes = 8, tpdo2_bytes = 4;  // kRpdoEntries, kTpdo(2)Entries
   b.frames_per_cycle = 1 + (cfg.velocity_pdo ? 3 : 2) * n;
-  b.bits_per_cycle =
-      worstCaseFrameBits(0) + n * (worstCaseFrameBits(rpdo_bytes) + worstCaseFrameBits(tpdo_bytes) +
-                                   (cfg.velocity_pdo ? worstCaseFrameBits(tpdo2_bytes) : 0));
+  b.bits_per_cycle = worstCaseFrameBits(cfg.sync_counter > 0 ? 1 : 0) +
+                     n * (worstCaseFrameBits(rpdo_bytes) + worstCaseFrameBits(tpdo_bytes) +
+                          (cfg.velocity_pdo ? worstCaseFrameBits(tpdo2_bytes) : 0));
   const double period_s = static_cast<double>(cfg.period_ns) * 1e-9;
   b.cyclic_load = b.bits_per_cycle / (bitrate * period_s);
   const int hb = worstCaseFrameBits(1);
@@ -73,6 +73,8 @@ void DriveNetwork::configure(const NetworkConfig& cfg) {
   if (!validNodeId(cfg.master_node_id))
     throw std::invalid_argument("CAN network: master node id must be 1..127");
   if (cfg.period_ns <= 0) throw std::invalid_argument("CAN network: period must be positive");
+  if (cfg.sync_counter != 0 && (cfg.sync_counter < 2 || cfg.sync_counter > 240))
+    throw std::invalid_argument("CAN network: sync_counter must be 0 or 2..240 (1019h)");
   node_to_drive_.fill(-1);
   for (std::size_t k = 0; k < cfg.drives.size(); ++k) {
     const DriveConfig& d = cfg.drives[k];
@@ -156,6 +158,9 @@ std::vector<DriveNetwork::Step> DriveNetwork::buildScript(const DriveConfig& d) 
   down(od::kMaxTorque, 0, static_cast<std::uint16_t>(std::clamp(max_pm, 1.0, 32767.0)), 2);
   down(od::kTargetTorque, 0, 0, 2);
   down(od::kCommunicationCyclePeriod, 0, static_cast<std::uint32_t>(cfg_.period_ns / 1000), 4);
+  if (cfg_.sync_counter > 0) {
+    down(od::kSyncCounterOverflow, 0, static_cast<std::uint8_t>(cfg_.sync_counter), 1);
+  }
   down(od::kProducerHeartbeatTime, 0, static_cast<std::uint16_t>(cfg_.heartbeat_period_ms), 2);
   down(od::kConsumerHeartbeatTime, 1,
        (static_cast<std::uint32_t>(cfg_.master_node_id) << 16) |
@@ -206,6 +211,12 @@ void DriveNetwork::event(NetworkEvent::Kind kind, int drive, std::uint32_t value
   }
   events_[(ev_head_ + ev_size_) % events_.size()] = {kind, drive, value};
   ++ev_size_;
+}
+
+void DriveNetwork::lateTpdo(Drive& d, int k, std::uint32_t echo) {
+  ++d.rep.late_pdos;
+  if (!d.late_reported) event(NetworkEvent::kPdoLate, k, echo);
+  d.late_reported = true;
 }
 
 bool DriveNetwork::nextEvent(NetworkEvent& e) {
@@ -374,6 +385,10 @@ void DriveNetwork::onFrame(const Frame& f, std::int64_t now_ns, FrameSink& out) 
           event(NetworkEvent::kPdoMalformed, k, f.len);
           return;
         }
+        if (!cycle_open_) {  // no echo in TPDO2: the cycle boundary only
+          lateTpdo(d, k, 4);
+          return;
+        }
         d.fb.velocity_counts = static_cast<std::int32_t>(v[0]);
         d.fb.velocity = d.cfg.scaling.jointVelocity(d.fb.velocity_counts);
         d.fb.velocity_fresh = true;
@@ -389,7 +404,21 @@ void DriveNetwork::onFrame(const Frame& f, std::int64_t now_ns, FrameSink& out) 
         event(NetworkEvent::kPdoMalformed, k, f.len);
         return;
       }
-      d.fb.statusword = static_cast<std::uint16_t>(v[0]);
+      std::uint16_t sw = static_cast<std::uint16_t>(v[0]);
+      if (!cycle_open_) {
+        lateTpdo(d, k, 4);
+        return;
+      }
+      if (cfg_.sync_counter > 0) {
+        const auto echo = static_cast<std::uint32_t>(sw >> 14);
+        if (echo != (sync_count_ & 3U)) {
+          lateTpdo(d, k, echo);
+          return;
+        }
+        sw &= 0x3FFFU;  // the echo is not part of the CiA 402 state
+      }
+      d.late_reported = false;
+      d.fb.statusword = sw;
       d.fb.position_counts = static_cast<std::int32_t>(v[1]);
       d.fb.torque_permille = static_cast<std::int16_t>(v[2] & 0xFFFFU);
       d.fb.position = d.cfg.scaling.jointAngle(d.fb.position_counts);
@@ -514,6 +543,7 @@ void DriveNetwork::updateHealth(Drive& d) {
 
 void DriveNetwork::beginCycle(const double* torque, std::int64_t now_ns, FrameSink& out) {
   ++cycles_;
+  cycle_open_ = true;
   PdoMapping rpdo;
   for (const PdoMapEntry& e : kRpdoEntries) rpdo.add(e.index, e.sub, e.bits);
   for (std::size_t k = 0; k < drives_.size(); ++k) {
@@ -545,7 +575,14 @@ void DriveNetwork::beginCycle(const double* torque, std::int64_t now_ns, FrameSi
     packPdo(rpdo, values, f);
     out.push(f);
   }
-  if (!bus_latched_) out.push(encodeSync());  // nothing goes out on a bus that is off
+  if (bus_latched_) return;     // nothing goes out on a bus that is off
+  if (cfg_.sync_counter > 0) {  // CiA 301: 1, 2, ..., 1019h, 1, ...
+    sync_count_ = sync_count_ >= cfg_.sync_counter ? std::uint8_t{1}
+                                                   : static_cast<std::uint8_t>(sync_count_ + 1);
+    out.push(encodeSync(sync_count_));
+  } else {
+    out.push(encodeSync());
+  }
 }
 
 bool DriveNetwork::cycleComplete() const {
@@ -559,6 +596,7 @@ bool DriveNetwork::cycleComplete() const {
 
 void DriveNetwork::endCycle(std::int64_t now_ns) {
   (void)now_ns;
+  cycle_open_ = false;
   for (std::size_t k = 0; k < drives_.size(); ++k) {
     Drive& d = drives_[k];
     if (!d.operational || bus_latched_) {

@@ -70,6 +70,11 @@ void Cia402DriveNode::buildDictionary() {
   od_.add(od::kDeviceType, 0, DataType::kUnsigned32, Access::kConst, kDeviceTypeServoDrive);
   od_.add(od::kErrorRegister, 0, DataType::kUnsigned8, Access::kRo, 0, true);
   od_.add(od::kCommunicationCyclePeriod, 0, DataType::kUnsigned32, Access::kRw, 0);
+  // 1019h: 0 SYNC without data, 2..240 SYNC with a counter (1 is reserved, CiA 301).
+  od_.add(od::kSyncCounterOverflow, 0, DataType::kUnsigned8, Access::kRw, 0).check =
+      [](std::uint64_t v) {
+        return v == 0 || (v >= 2 && v <= 240) ? 0U : sdo_abort::kInvalidValue;
+      };
   od_.addString(od::kDeviceName, 0, opt_.name);
   od_.add(od::kConsumerHeartbeatTime, 0, DataType::kUnsigned8, Access::kConst, 1);
   od_.add(od::kConsumerHeartbeatTime, 1, DataType::kUnsigned32, Access::kRw, 0).check =
@@ -346,8 +351,9 @@ void Cia402DriveNode::onFrame(const Frame& f, std::int64_t now_ns, FrameSink& ou
   }
 }
 
-void Cia402DriveNode::sync(std::int64_t now_ns, FrameSink& out) {
+void Cia402DriveNode::sync(std::int64_t now_ns, FrameSink& out, std::uint8_t counter) {
   if (silent_ || nmt_ != NmtState::kOperational) return;
+  sync_counter_ = counter;
   now_ns_ = now_ns;
   sink_ = &out;
   ++syncs_;
@@ -385,6 +391,12 @@ void Cia402DriveNode::sendTpdos(FrameSink& out) {
     for (int e = 0; e < m.count; ++e) {
       const PdoMapEntry& me = m.entries[static_cast<std::size_t>(e)];
       v[static_cast<std::size_t>(e)] = static_cast<std::uint32_t>(od_.raw(me.index, me.sub));
+      // With a SYNC counter (1019h), statusword bits 14-15 (manufacturer-specific) echo its two
+      // low bits: the master matches each TPDO to its SYNC (drive_network.hpp).
+      if (me.index == od::kStatusword && od_.raw(od::kSyncCounterOverflow, 0) > 0) {
+        v[static_cast<std::size_t>(e)] = (v[static_cast<std::size_t>(e)] & 0x3FFFU) |
+                                         ((static_cast<std::uint32_t>(sync_counter_) & 3U) << 14);
+      }
     }
     Frame f;
     f.id = static_cast<std::uint32_t>(cob & 0x7FFU);

@@ -19,6 +19,7 @@ namespace od {  // object indices (CiA 301 communication area, CiA 402 drive pro
 inline constexpr std::uint16_t kDeviceType = 0x1000;
 inline constexpr std::uint16_t kErrorRegister = 0x1001;
 inline constexpr std::uint16_t kCommunicationCyclePeriod = 0x1006;  ///< us
+inline constexpr std::uint16_t kSyncCounterOverflow = 0x1019;       ///< 0: SYNC without counter
 inline constexpr std::uint16_t kDeviceName = 0x1008;
 inline constexpr std::uint16_t kConsumerHeartbeatTime = 0x1016;  ///< sub 1..: node << 16 | ms
 inline constexpr std::uint16_t kProducerHeartbeatTime = 0x1017;  ///< ms

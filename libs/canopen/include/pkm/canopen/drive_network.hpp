@@ -16,7 +16,13 @@
 //           (16): 8 bytes;  RPDO2..4 and TPDO2..4 disabled;
 //   read back 6061h (must be 10); NMT start.
 // Cyclic (beginCycle / onFrame / endCycle): one RPDO per drive then SYNC; each drive answers
-// the SYNC with its TPDO. No SDO traffic while cyclic (only after an operator reset that has
+// the SYNC with its TPDO. Every TPDO is matched to its SYNC: one that comes while no cycle is
+// open (after endCycle, before the next beginCycle: the gateway receives what is pending
+// before it sends the next SYNC) is late, and with sync_counter (1019h) each SYNC carries a
+// counter whose two low bits the drive echoes in statusword bits 14-15, so that a TPDO of an
+// earlier SYNC that comes after the next SYNC is late too. A late TPDO is counted
+// (DriveReport::late_pdos), its data dropped, and it completes no cycle: the cycle it belonged
+// to counted it missing. No SDO traffic while cyclic (only after an operator reset that has
 // to reconfigure a drive). The CiA 402 state machine of each drive is run by a Cia402Sequencer
 // towards the target the gateway sets.
 // Supervision: heartbeat consumer per drive (a silent drive is a fault), EMCY decoded into a
@@ -71,6 +77,12 @@ struct NetworkConfig {
   /// carries; joint velocity is then the backward difference of 6064h over the SYNC period.
   /// On for fewer drives or a slower cycle.
   bool velocity_pdo = false;
+  /// SYNC counter overflow value 1019h written to the drives: 0 (SYNC without data; TPDOs are
+  /// matched to their SYNC by the cycle boundary only) or 2..240 (the SYNC carries a counter
+  /// 1..sync_counter, CiA 301 7.2.5). With a counter the drives must echo its two low bits in
+  /// statusword bits 14-15 (manufacturer-specific in CiA 402; the emulator does) of the TPDO
+  /// that answers it: ASSUMED for a real drive, leave 0 for drives that cannot.
+  int sync_counter = 0;
 };
 
 /// Why a drive is not usable, most severe first in the order of reporting.
@@ -121,6 +133,7 @@ struct DriveReport {
   std::uint64_t emcy_count = 0;
   std::uint64_t missed_pdos = 0;  ///< cycles without TPDO (total)
   std::uint64_t malformed_pdos = 0;
+  std::uint64_t late_pdos = 0;  ///< TPDOs of an earlier SYNC (dropped; see the header)
   std::uint32_t sdo_abort = 0;  ///< of a failed start-up
   std::uint16_t sdo_index = 0;
   std::uint8_t sdo_sub = 0;
@@ -141,6 +154,7 @@ struct NetworkEvent {
     kRebooted,
     kPdoMissing,
     kPdoMalformed,
+    kPdoLate,  ///< the first late TPDO after a timely one (value: its SYNC echo, or 4: no cycle)
     kRefused,
     kDriveFault,       ///< statusword shows fault
     kBusState,         ///< value: BusState
@@ -255,6 +269,7 @@ class DriveNetwork {
     bool operational = false;  ///< NMT start sent
     bool emcy_latched = false, hb_latched = false, pdo_latched = false, refused_latched = false;
     bool reboot_latched = false, fault_seen = false;
+    bool late_reported = false;  ///< kPdoLate sent; cleared by the next timely TPDO
     int missed = 0;
     std::uint16_t drive_code = 0;  ///< the drive's error code (EMCY / 603Fh)
     PdoMapping tpdo;
@@ -270,6 +285,7 @@ class DriveNetwork {
   void failScript(Drive& d, std::uint32_t abort, int k);
   void updateHealth(Drive& d);
   void event(NetworkEvent::Kind kind, int drive, std::uint32_t value);
+  void lateTpdo(Drive& d, int k, std::uint32_t echo);
   int driveOfNode(int node) const;
 
   NetworkConfig cfg_;
@@ -280,6 +296,8 @@ class DriveNetwork {
   bool bus_latched_ = false;
   bool transport_latched_ = false;
   bool started_ = false;
+  bool cycle_open_ = false;      ///< between beginCycle and endCycle
+  std::uint8_t sync_count_ = 0;  ///< of the last SYNC sent (sync_counter)
   std::int64_t next_master_heartbeat_ = 0;
   std::uint64_t cycles_ = 0, unknown_frames_ = 0, lost_events_ = 0;
   std::array<NetworkEvent, 64> events_{};

@@ -51,8 +51,10 @@ class Cia402DriveNode {
   /// A frame from the bus. SYNC is not handled here (see sync()), so that the emulator steps
   /// its physics between sync() and sendTpdos().
   void onFrame(const Frame& f, std::int64_t now_ns, FrameSink& out);
-  /// SYNC: actuates the latched RPDOs (controlword -> state machine, target torque).
-  void sync(std::int64_t now_ns, FrameSink& out);
+  /// SYNC: actuates the latched RPDOs (controlword -> state machine, target torque). counter:
+  /// the SYNC's counter byte (0: none); with 1019h set, the TPDOs echo its two low bits in
+  /// statusword bits 14-15 (manufacturer-specific), for the master to match them to this SYNC.
+  void sync(std::int64_t now_ns, FrameSink& out, std::uint8_t counter = 0);
   /// Sends the TPDOs due at this SYNC (NMT operational only).
   void sendTpdos(FrameSink& out);
   /// Heartbeats (produced, consumed), SDO server timeout, fault reaction completion.
@@ -116,6 +118,7 @@ class Cia402DriveNode {
   std::array<Frame, 4> rpdo_latch_{};
   std::array<bool, 4> rpdo_pending_{};
   std::uint64_t syncs_ = 0, pdo_errors_ = 0;
+  std::uint8_t sync_counter_ = 0;  ///< of the last SYNC
   std::int64_t next_heartbeat_ = 0;
   std::int64_t now_ns_ = 0;
   bool silent_ = false, heartbeat_muted_ = false, configured_ = false;
