@@ -71,17 +71,26 @@ void DriveEmulator::onFrame(const Frame& f, std::int64_t now_ns, FrameSink& out)
 
 void DriveEmulator::onSync(std::int64_t now_ns, FrameSink& out, std::uint8_t counter) {
   ++syncs_;
+  last_sync_ns_ = now_ns;
+  free_run_next_ns_ = -1;
   // 1. The period that ends now, with the torques held since the last SYNC.
-  if (!plant_fault_) {
-    const kin::Status st = plant_.step(tau_);
-    if (st != kin::Status::kOk) {
-      plant_fault_ = true;  // the simulated mechanism cannot go on: every drive faults
-      for (auto& n : nodes_) n->injectFault(0x6100, now_ns, out);
-    }
-  }
+  stepPlant(now_ns, out);
   // 2. The RPDOs received before this SYNC take effect.
   for (auto& n : nodes_) n->sync(now_ns, out, counter);
   // 3. Torques for the next period, actual values, TPDOs.
+  updateDrives(now_ns, out, true);
+}
+
+void DriveEmulator::stepPlant(std::int64_t now_ns, FrameSink& out) {
+  if (plant_fault_) return;
+  const kin::Status st = plant_.step(tau_);
+  if (st != kin::Status::kOk) {
+    plant_fault_ = true;  // the simulated mechanism cannot go on: every drive faults
+    for (auto& n : nodes_) n->injectFault(0x6100, now_ns, out);
+  }
+}
+
+void DriveEmulator::updateDrives(std::int64_t now_ns, FrameSink& out, bool send_tpdos) {
   const sim::PlantState& s = plant_.state();
   for (std::size_t k = 0; k < nodes_.size(); ++k) {
     canopen::Cia402DriveNode& n = *nodes_[k];
@@ -101,17 +110,40 @@ void DriveEmulator::onSync(std::int64_t now_ns, FrameSink& out, std::uint8_t cou
     n.setActual(d.scaling.counts(s.q(joint_[k])),
                 static_cast<std::int32_t>(std::nearbyint(d.scaling.countsPerSecond(qd))),
                 d.scaling.permille(tau));
-    n.sendTpdos(out);
+    if (send_tpdos) n.sendTpdos(out);
   }
 }
 
 void DriveEmulator::poll(std::int64_t now_ns, FrameSink& out) {
+  bool any_follows = false, any_torque = false;
   for (std::size_t k = 0; k < nodes_.size(); ++k) {
     canopen::Cia402DriveNode& n = *nodes_[k];
     n.poll(now_ns, out);
     // A drive that left operation (fault, disable) between SYNCs stops its torque at once.
     if (!n.followsCommand() && !n.quickStopActive()) tau_(static_cast<int>(k)) = 0.0;
+    any_follows = any_follows || n.followsCommand();
+    any_torque = any_torque || tau_(static_cast<int>(k)) != 0.0;
   }
+  // (a mechanism at rest with no torque stays so: nothing to integrate)
+  const bool moving = any_torque || plant_.state().X_d.squaredNorm() > 0.0;
+  // Without SYNC (no gateway, or one starting up) the mechanism still moves and the drives'
+  // quick stop ramps still run: the plant free-runs on the emulator's clock, one period per
+  // period, once no SYNC came for free_run_after and no drive follows a torque command (a
+  // drive in operation enabled holds its torque; lock-step stays the gateway's clock then).
+  const auto period_ns = static_cast<std::int64_t>(std::llround(opt_.period * 1e9));
+  const auto quiet_ns = static_cast<std::int64_t>(std::llround(opt_.free_run_after * 1e9));
+  if (opt_.free_run_after <= 0.0 || any_follows || !moving || plant_fault_ ||
+      now_ns - last_sync_ns_ < quiet_ns) {
+    free_run_next_ns_ = -1;
+    return;
+  }
+  if (free_run_next_ns_ < 0) free_run_next_ns_ = now_ns;
+  for (int i = 0; i < 100 && free_run_next_ns_ <= now_ns; ++i) {
+    stepPlant(now_ns, out);
+    updateDrives(now_ns, out, false);
+    free_run_next_ns_ += period_ns;
+  }
+  if (free_run_next_ns_ <= now_ns) free_run_next_ns_ = now_ns + period_ns;  // far behind
 }
 
 }  // namespace pkm::emu

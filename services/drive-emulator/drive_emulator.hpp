@@ -5,7 +5,7 @@
 // the command of cycle k applied from cycle k + 1 as in the sim gateway), then every drive
 // actuates its RPDO (controlword, target torque), and answers with its TPDO (statusword,
 // position and torque actual). So real time or lock-step is the gateway's choice: the emulator
-// steps exactly as fast as SYNCs arrive.
+// steps exactly as fast as SYNCs arrive (without SYNC, see EmulatorOptions::free_run_after).
 // Torque at each joint: operation enabled: the target torque (limited by 6072h); quick stop
 // active: a brake -b theta_dot (limited by 6072h; with quick stop option 1..2 the drive
 // switches off once the joint rests); otherwise zero.
@@ -29,6 +29,9 @@ struct EmulatorOptions {
   Eigen::Vector2d initial{0.30, 0.0};
   double quick_stop_damping = 0.5;  ///< N m s / rad at the joint while quick stop is active
   double rest_velocity = 0.02;      ///< rad/s: a quick-stopped joint below it is at rest
+  /// s without SYNC after which the plant free-runs (one period per period of the emulator's
+  /// clock) while no drive follows a torque command: a quick stop brakes with no gateway; 0: off.
+  double free_run_after = 0.05;
 };
 
 class DriveEmulator {
@@ -53,6 +56,9 @@ class DriveEmulator {
 
  private:
   void onSync(std::int64_t now_ns, canopen::FrameSink& out, std::uint8_t counter);
+  void stepPlant(std::int64_t now_ns, canopen::FrameSink& out);
+  /// Torque of every drive from its state, actual values, and (at SYNC) its TPDOs.
+  void updateDrives(std::int64_t now_ns, canopen::FrameSink& out, bool send_tpdos);
 
   model::Mechanism m_;
   canopen::CanBusConfig can_;
@@ -63,6 +69,7 @@ class DriveEmulator {
   kin::ActuatorVector tau_;
   std::uint64_t syncs_ = 0, malformed_ = 0;
   bool plant_fault_ = false;
+  std::int64_t last_sync_ns_ = 0, free_run_next_ns_ = -1;
 };
 
 }  // namespace pkm::emu

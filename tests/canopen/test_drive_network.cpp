@@ -556,6 +556,85 @@ TEST(DriveNetwork, GatewayRestartFindsDrivesInAnyStateAndMakesThemSafe) {
   }
 }
 
+// Start-up on a moving axis: the gateway restarts while the mechanism moves and the drives stay
+// powered (6007h 0: no reaction to the NMT pre-operational of the new gateway, found in
+// operation enabled; 6007h 3: quick stop by itself, found in quick stop active). The new gateway
+// quick-stops them and disables them only once they rest (6041h / 606Ch), not one SDO round
+// trip after the quick stop; the emulator's quick stop brakes without SYNC (free-run).
+TEST(DriveNetwork, ARestartedGatewayLetsAMovingAxisComeToRestBeforeDisableVoltage) {
+  for (const int abort_option : {0, 3}) {
+    CanRig r;
+    r.boot();
+    const double tau[3] = {0.5, -0.5, 0.5};
+    r.cycles(60, DriveTarget::kEnabled, tau);
+    ASSERT_EQ(r.driveState(0), S::kOperationEnabled);
+    ASSERT_FALSE(r.emulator->plantFault());
+    for (int k = 0; k < 3; ++k) {
+      r.emulator->node(k).dictionary().setSigned(0x6007, 0, abort_option);
+    }
+    const int j0 = r.m.actuated[0];
+    const double v_start = std::fabs(r.emulator->plant().state().qd(j0));
+    ASSERT_GT(v_start, 0.2) << "the axis must move for this test to mean anything";
+    r.master_alive = false;
+    r.idle(5 * kMs);
+    r.newMaster();
+    r.master_alive = true;
+    r.net->start(r.t, r.master_out);
+    r.pump();
+    std::int64_t t_qs = -1, t_off = -1;
+    double v_qs = 0.0, v_off = -1.0;
+    for (int i = 0; i < 10000 && !r.net->booted(); ++i) {
+      r.idle(kMs);
+      const S s = r.driveState(0);
+      const double v = std::fabs(r.emulator->plant().state().qd(j0));
+      if (s == S::kQuickStopActive && t_qs < 0) {
+        t_qs = r.t;
+        v_qs = v;
+      }
+      if (s == S::kSwitchOnDisabled && t_off < 0) {
+        t_off = r.t;
+        v_off = v;
+      }
+    }
+    ASSERT_TRUE(r.net->booted());
+    EXPECT_EQ(r.net->report(0).initial_statusword & 0x6F,
+              abort_option == 0 ? 0x27 : 0x07);  // operation enabled / quick stop active
+    ASSERT_GE(t_qs, 0) << "6007h " << abort_option;
+    ASSERT_GT(t_off, t_qs) << "6007h " << abort_option;
+    EXPECT_GT(v_qs, 0.1) << "quick-stopped while moving";
+    EXPECT_LE(v_off, 2.0 * r.can.network.rest_velocity)
+        << "disable voltage at " << v_off << " rad/s, " << (t_off - t_qs) / kMs
+        << " ms after the quick stop (6007h " << abort_option << ")";
+    EXPECT_LT(t_off - t_qs, r.can.network.rest_timeout_ns);
+    expectAllUsable(r);
+    for (int k = 0; k < 3; ++k) EXPECT_EQ(r.driveState(k), S::kSwitchOnDisabled) << k;
+  }
+}
+
+// The wait is bounded: an axis still moving at rest_timeout is not switched off (it goes on
+// braking in quick stop active); its start-up fails at 606Ch with 08000022h (device state).
+TEST(DriveNetwork, AnAxisThatDoesNotComeToRestInTimeFailsItsStartUpStillBraking) {
+  CanRig r;
+  r.boot();
+  const double tau[3] = {0.5, -0.5, 0.5};
+  r.cycles(60, DriveTarget::kEnabled, tau);
+  for (int k = 0; k < 3; ++k) r.emulator->node(k).dictionary().setSigned(0x6007, 0, 0);
+  r.master_alive = false;
+  r.idle(5 * kMs);
+  r.can.network.rest_timeout_ns = 20 * kMs;
+  r.newMaster();
+  r.master_alive = true;
+  r.boot();
+  ASSERT_TRUE(r.net->booted());
+  const DriveReport& rep = r.net->report(0);
+  EXPECT_EQ(rep.health, DriveHealth::kConfigFailed);
+  EXPECT_EQ(rep.sdo_abort, sdo_abort::kDeviceState);
+  EXPECT_EQ(rep.sdo_index, 0x606C);
+  EXPECT_NE(rep.check_value, 0U);  // the velocity it still had
+  EXPECT_EQ(r.driveState(0), S::kQuickStopActive);
+  EXPECT_FALSE(r.net->operational(0));
+}
+
 TEST(DriveNetwork, ACycleDoesNotAllocate) {
 #if !PKM_ALLOCATION_COUNTER
   GTEST_SKIP() << "allocation counting is unavailable under AddressSanitizer (it owns malloc)";

@@ -141,6 +141,10 @@ std::vector<DriveNetwork::Step> DriveNetwork::buildScript(const DriveConfig& d) 
   // Whatever state it is in: stop (T11 from operation enabled), then power off (T12 / T7 / T9 /
   // T10) -> switch on disabled. A drive in fault stays in fault (reported) unless asked.
   down(od::kControlword, 0, controlword::kQuickStop, 2);
+  Step rest;  // a moving axis: its quick stop ramp runs to rest before the power goes off
+  rest.kind = Step::kWaitRest;
+  rest.index = od::kVelocityActual;
+  s.push_back(rest);
   down(od::kControlword, 0, controlword::kDisableVoltage, 2);
   if (cfg_.reset_faults_at_startup) {
     down(od::kControlword, 0, controlword::kFaultReset, 2);
@@ -255,6 +259,7 @@ void DriveNetwork::startScript(Drive& d, std::int64_t now_ns, FrameSink& out) {
   d.configured = false;
   d.operational = false;
   d.script_started_ns = now_ns;
+  d.rest_started_ns = -1;
   d.hb.stop();
   d.fb = DriveFeedback{};
   d.missed = 0;
@@ -302,6 +307,44 @@ bool DriveNetwork::checkStep(Drive& d, const Step& s) {
   return true;
 }
 
+bool DriveNetwork::restStep(Drive& d, SdoResult r, std::int64_t now_ns, int k) {
+  const bool timed_out = now_ns - d.rest_started_ns > cfg_.rest_timeout_ns;
+  if (!d.rest_read_velocity) {  // 6041h
+    if (r != SdoResult::kDone) {
+      if (timed_out) failScript(d, d.sdo.abortCode(), k);
+      return false;  // retried at the next poll, within the bound
+    }
+    const Cia402State st = stateFromStatusword(static_cast<std::uint16_t>(d.sdo.valueU32()));
+    // Out of quick stop active by itself (ramp done, 605Ah 1..3) or in fault: nothing to wait.
+    if (st != Cia402State::kQuickStopActive && st != Cia402State::kOperationEnabled) return true;
+    if (!d.rest_no_velocity) {
+      d.rest_read_velocity = true;
+      d.rest_next_ns = now_ns;  // 606Ch at once
+      return false;
+    }
+    if (timed_out) return true;  // no 606Ch: the bound is all there is
+  } else {                       // 606Ch
+    d.rest_read_velocity = false;
+    if (r == SdoResult::kServerAbort) {
+      d.rest_no_velocity = true;
+    } else if (r == SdoResult::kDone) {
+      const auto v = static_cast<std::int32_t>(d.sdo.valueU32());
+      const double rest_counts = std::fabs(d.cfg.scaling.countsPerSecond(cfg_.rest_velocity));
+      if (std::fabs(static_cast<double>(v)) <= rest_counts) return true;
+      if (timed_out) {
+        d.rep.check_value = static_cast<std::uint32_t>(v);
+        failScript(d, sdo_abort::kDeviceState, k);
+        return false;
+      }
+    } else if (timed_out) {
+      failScript(d, d.sdo.abortCode(), k);
+      return false;
+    }
+  }
+  d.rest_next_ns = now_ns + cfg_.rest_poll_ns;
+  return false;
+}
+
 void DriveNetwork::runScript(Drive& d, std::int64_t now_ns, FrameSink& out) {
   const int k = static_cast<int>(&d - drives_.data());
   while (d.script_running) {
@@ -310,7 +353,15 @@ void DriveNetwork::runScript(Drive& d, std::int64_t now_ns, FrameSink& out) {
       const Step& s = d.script[d.step];
       const SdoResult r = d.sdo.result();
       d.issued = false;
-      if (r == SdoResult::kDone) {
+      if (s.kind == Step::kWaitRest) {
+        if (!restStep(d, r, now_ns, k)) {
+          if (!d.script_running) return;  // failed
+          continue;                       // the next poll of the wait
+        }
+        ++d.step;
+        d.attempts = 0;
+        d.rest_started_ns = -1;
+      } else if (r == SdoResult::kDone) {
         if (!checkStep(d, s)) {
           d.rep.check_value = d.sdo.valueU32();
           failScript(d, sdo_abort::kParameterIncompatible, k);
@@ -339,6 +390,25 @@ void DriveNetwork::runScript(Drive& d, std::int64_t now_ns, FrameSink& out) {
       return;
     }
     const Step& s = d.script[d.step];
+    if (s.kind == Step::kWaitRest) {
+      if (d.rest_started_ns < 0) {
+        // Only a drive found powered (operation enabled, quick stop active) may be moving.
+        const Cia402State found = stateFromStatusword(d.rep.initial_statusword);
+        if (found != Cia402State::kOperationEnabled && found != Cia402State::kQuickStopActive) {
+          ++d.step;
+          continue;
+        }
+        d.rest_started_ns = now_ns;
+        d.rest_next_ns = now_ns;
+        d.rest_read_velocity = false;
+        d.rest_no_velocity = false;
+      }
+      if (now_ns < d.rest_next_ns) return;
+      const std::uint16_t index = d.rest_read_velocity ? od::kVelocityActual : od::kStatusword;
+      if (!d.sdo.upload(index, 0, now_ns, out)) return;
+      d.issued = true;
+      return;
+    }
     if (s.kind == Step::kNmtStart) {
       out.push(encodeNmt(NmtCommand::kStart, d.cfg.node_id));
       d.operational = true;

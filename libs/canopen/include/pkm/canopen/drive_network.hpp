@@ -6,11 +6,16 @@
 // Start-up (start(), then poll() until booted()): NMT "enter pre-operational" to all nodes, then
 // per drive an SDO script that finds the drive in any state and brings it to a known one:
 //   read 1000h (must be a CiA 402 device), 1008h (name, segmented), 6041h, 603Fh;
-//   controlword quick stop then disable voltage (-> switch on disabled; a fault stays a fault
-//   unless reset_faults_at_startup); 6060h = 10, 605Ah, 6076h (must match rated_torque),
-//   6072h (max torque from the joint's limit), 6071h = 0, 1006h, 1017h, 1016h:1 (the drive
-//   watches the master's heartbeat);
-//   PDO mapping, each PDO disabled (COB-ID bit 31) before it is mapped and re-enabled after:
+//   controlword quick stop, then, for a drive found in operation enabled or quick stop active
+//   (its axis may be moving), wait until it is at rest: 6041h and 606Ch polled every
+//   rest_poll_ns until the drive left quick stop active by itself (605Ah 1..3: ramp done) or
+//   |606Ch| <= rest_velocity, bounded by rest_timeout_ns (still moving then: the start-up
+//   fails with abort 08000022h at 606Ch and the drive stays braking in quick stop; a drive
+//   without 606Ch is disabled at the bound); then disable voltage (-> switch on disabled; a
+//   fault stays a fault unless reset_faults_at_startup); 6060h = 10, 605Ah, 6076h (must match
+//   rated_torque), 6072h (max torque from the joint's limit), 6071h = 0, 1006h, 1017h, 1016h:1 (the
+//   drive watches the master's heartbeat); PDO mapping, each PDO disabled (COB-ID bit 31) before it
+//   is mapped and re-enabled after:
 //     RPDO1 0x200+node, synchronous: 6040h controlword (16) + 6071h target torque (16): 4 bytes
 //     TPDO1 0x180+node, every SYNC: 6041h statusword (16) + 6064h position (32) + 6077h torque
 //           (16): 8 bytes;  RPDO2..4 and TPDO2..4 disabled;
@@ -83,6 +88,10 @@ struct NetworkConfig {
   /// statusword bits 14-15 (manufacturer-specific in CiA 402; the emulator does) of the TPDO
   /// that answers it: ASSUMED for a real drive, leave 0 for drives that cannot.
   int sync_counter = 0;
+  /// Start-up on a moving axis (see the script above): at rest below this joint speed, rad/s.
+  double rest_velocity = 0.02;
+  std::int64_t rest_timeout_ns = 3'000'000'000;
+  std::int64_t rest_poll_ns = 10'000'000;
 };
 
 /// Why a drive is not usable, most severe first in the order of reporting.
@@ -237,7 +246,7 @@ class DriveNetwork {
 
  private:
   struct Step {
-    enum Kind : std::uint8_t { kUpload, kDownload, kNmtStart } kind = kUpload;
+    enum Kind : std::uint8_t { kUpload, kDownload, kNmtStart, kWaitRest } kind = kUpload;
     std::uint16_t index = 0;
     std::uint8_t sub = 0;
     std::uint32_t value = 0;
@@ -275,6 +284,9 @@ class DriveNetwork {
     PdoMapping tpdo;
     PdoMapping tpdo2;  ///< velocity_pdo
     std::int64_t script_started_ns = 0;
+    // kWaitRest: since when, the next poll, which object is read next, whether 606Ch exists
+    std::int64_t rest_started_ns = -1, rest_next_ns = 0;
+    bool rest_read_velocity = false, rest_no_velocity = false;
   };
 
   static std::size_t idx(int k) { return static_cast<std::size_t>(k); }
@@ -282,6 +294,8 @@ class DriveNetwork {
   void startScript(Drive& d, std::int64_t now_ns, FrameSink& out);
   void runScript(Drive& d, std::int64_t now_ns, FrameSink& out);
   bool checkStep(Drive& d, const Step& s);
+  /// kWaitRest after a transfer ended: true when the step is done (false: keep waiting).
+  bool restStep(Drive& d, SdoResult r, std::int64_t now_ns, int k);
   void failScript(Drive& d, std::uint32_t abort, int k);
   void updateHealth(Drive& d);
   void event(NetworkEvent::Kind kind, int drive, std::uint32_t value);
