@@ -306,7 +306,8 @@ TEST(DriveStack, DriveFaultsDegradeThenStopTheStack) {
   // EMCY 8611h following error of node 2: FAULT, naming the joint, the code and the class.
   EXPECT_EQ(emulator.command("fault 2 0x8611").rfind("ok", 0), 0U);
   ASSERT_TRUE(stack.waitMode(msg::MODE_FAULT, 20s, &s)) << logs();
-  EXPECT_NE(s.reason().find("theta2: drive fault 8611h following error"), std::string::npos)
+  EXPECT_NE(std::string(s.reason()).find("theta2: drive fault 8611h following error"),
+            std::string::npos)
       << s.reason();
   EXPECT_EQ(emulator.command("fault 1 0x7305").rfind("ok", 0), 0U);
   ASSERT_TRUE(stack.waitMode(msg::MODE_ESTOP, 20s)) << logs();
