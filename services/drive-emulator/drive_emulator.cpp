@@ -75,8 +75,9 @@ void DriveEmulator::onSync(std::int64_t now_ns, FrameSink& out, std::uint8_t cou
   free_run_next_ns_ = -1;
   // 1. The period that ends now, with the torques held since the last SYNC.
   stepPlant(now_ns, out);
-  // 2. The RPDOs received before this SYNC take effect.
+  // 2. The RPDOs received before this SYNC take effect (a fault reset among them).
   for (auto& n : nodes_) n->sync(now_ns, out, counter);
+  if (plant_fault_) recoverPlant();
   // 3. Torques for the next period, actual values, TPDOs.
   updateDrives(now_ns, out, true);
 }
@@ -84,10 +85,31 @@ void DriveEmulator::onSync(std::int64_t now_ns, FrameSink& out, std::uint8_t cou
 void DriveEmulator::stepPlant(std::int64_t now_ns, FrameSink& out) {
   if (plant_fault_) return;
   const kin::Status st = plant_.step(tau_);
-  if (st != kin::Status::kOk) {
-    plant_fault_ = true;  // the simulated mechanism cannot go on: every drive faults
-    for (auto& n : nodes_) n->injectFault(0x6100, now_ns, out);
+  if (st != kin::Status::kOk) injectPlantFault(now_ns, out);
+}
+
+void DriveEmulator::injectPlantFault(std::int64_t now_ns, FrameSink& out) {
+  plant_fault_ = true;  // the simulated mechanism cannot go on: every drive faults
+  tau_.setZero();
+  for (auto& n : nodes_) n->injectFault(0x6100, now_ns, out);
+}
+
+// The fault reset of every drive clears the plant's fault: at rest where it stood, else at the
+// initial point (a failed step may have left no regular point to stand at).
+void DriveEmulator::recoverPlant() {
+  for (const auto& n : nodes_) {
+    const canopen::Cia402State s = n->state();
+    if (s == canopen::Cia402State::kFault || s == canopen::Cia402State::kFaultReactionActive)
+      return;
   }
+  const Eigen::Vector2d X = plant_.state().X;
+  if (plant_.reset(X, Eigen::Vector2d::Zero()) != kin::Status::kOk &&
+      plant_.reset(opt_.initial, Eigen::Vector2d::Zero()) != kin::Status::kOk) {
+    return;  // cannot happen for the initial point (checked at construction)
+  }
+  plant_fault_ = false;
+  tau_.setZero();
+  ++plant_recoveries_;
 }
 
 void DriveEmulator::updateDrives(std::int64_t now_ns, FrameSink& out, bool send_tpdos) {
@@ -119,6 +141,10 @@ void DriveEmulator::poll(std::int64_t now_ns, FrameSink& out) {
   for (std::size_t k = 0; k < nodes_.size(); ++k) {
     canopen::Cia402DriveNode& n = *nodes_[k];
     n.poll(now_ns, out);
+  }
+  if (plant_fault_) recoverPlant();
+  for (std::size_t k = 0; k < nodes_.size(); ++k) {
+    canopen::Cia402DriveNode& n = *nodes_[k];
     // A drive that left operation (fault, disable) between SYNCs stops its torque at once.
     if (!n.followsCommand() && !n.quickStopActive()) tau_(static_cast<int>(k)) = 0.0;
     any_follows = any_follows || n.followsCommand();

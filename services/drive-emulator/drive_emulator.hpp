@@ -52,11 +52,18 @@ class DriveEmulator {
   const kin::ActuatorVector& appliedTorque() const { return tau_; }
   std::uint64_t syncs() const { return syncs_; }
   std::uint64_t malformedFrames() const { return malformed_; }
+  /// The simulated mechanism cannot go on (a failed plant step, or injected): every drive
+  /// faults (EMCY 6100h) and the plant stands still. Cleared once every drive left fault (the
+  /// gateway's fault reset): the plant restarts at rest where it stood (or, if that point is not
+  /// regular, at the initial point).
   bool plantFault() const { return plant_fault_; }
+  void injectPlantFault(std::int64_t now_ns, canopen::FrameSink& out);
+  std::uint64_t plantRecoveries() const { return plant_recoveries_; }
 
  private:
   void onSync(std::int64_t now_ns, canopen::FrameSink& out, std::uint8_t counter);
   void stepPlant(std::int64_t now_ns, canopen::FrameSink& out);
+  void recoverPlant();
   /// Torque of every drive from its state, actual values, and (at SYNC) its TPDOs.
   void updateDrives(std::int64_t now_ns, canopen::FrameSink& out, bool send_tpdos);
 
@@ -70,6 +77,7 @@ class DriveEmulator {
   std::uint64_t syncs_ = 0, malformed_ = 0;
   bool plant_fault_ = false;
   std::int64_t last_sync_ns_ = 0, free_run_next_ns_ = -1;
+  std::uint64_t plant_recoveries_ = 0;
 };
 
 }  // namespace pkm::emu

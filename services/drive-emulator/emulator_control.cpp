@@ -126,6 +126,10 @@ std::string applyControlCommand(const std::string& line, ControlContext& c) {
     }
     return "ok " + line;
   }
+  if (cmd == "plant-fault") {
+    e.injectPlantFault(c.now_ns, *c.out);
+    return "ok " + line;
+  }
   if (cmd == "status") {
     std::ostringstream s;
     s << "ok";
@@ -134,6 +138,7 @@ std::string applyControlCommand(const std::string& line, ControlContext& c) {
         << canopen::toString(e.node(k).state());
     }
     s << " | syncs " << e.syncs();
+    if (e.plantFault()) s << " | plant fault";
     return s.str();
   }
   return "error: unknown command '" + cmd + "'";

@@ -12,7 +12,9 @@
 //   error-passive           (unix transport) an error-passive error frame to every endpoint
 //   garbage N               N frames of random identifiers, lengths and bytes (seeded), and on
 //                           the unix transport N packets of wrong sizes
-//   status                  one line per drive: node, NMT state, CiA 402 state
+//   plant-fault             the simulated mechanism fails (as a failed plant step): every drive
+//                           faults with EMCY 6100h; a fault reset of every drive clears it
+//   status                  one line per drive: node, NMT state, CiA 402 state (and the plant)
 // The reply is one line: "ok ..." or "error: ...".
 
 #include <cstdint>

@@ -11,6 +11,7 @@
 
 #include "allocation_counter.hpp"
 #include "can_rig.hpp"
+#include "emulator_control.hpp"
 #include "pkm/canopen/bus_load.hpp"
 #include "pkm/canopen/cob_id.hpp"
 #include "pkm/canopen/emcy.hpp"
@@ -633,6 +634,53 @@ TEST(DriveNetwork, AnAxisThatDoesNotComeToRestInTimeFailsItsStartUpStillBraking)
   EXPECT_NE(rep.check_value, 0U);  // the velocity it still had
   EXPECT_EQ(r.driveState(0), S::kQuickStopActive);
   EXPECT_FALSE(r.net->operational(0));
+}
+
+// The emulator's plant fault (the simulated mechanism failed: every drive faults with 6100h)
+// clears with the operator's fault reset: the drives enable again and the plant moves again.
+TEST(DriveNetwork, APlantFaultClearsWithTheFaultResetAndTheDrivesRunAgain) {
+  CanRig r;
+  r.boot();
+  const double tau[3] = {0.3, -0.3, 0.3};
+  r.cycles(10, DriveTarget::kEnabled, tau);
+  expectAllUsable(r);
+  emu::ControlContext ctx;  // the emulator's control command (pkm-drive-emulator --send)
+  ctx.emulator = r.emulator.get();
+  ctx.out = &r.emu_out;
+  ctx.now_ns = r.t;
+  EXPECT_EQ(emu::applyControlCommand("plant-fault", ctx), "ok plant-fault");
+  r.pump();
+  r.cycles(5, DriveTarget::kEnabled, tau);
+  ASSERT_TRUE(r.emulator->plantFault());
+  EXPECT_NE(emu::applyControlCommand("status", ctx).find("| plant fault"), std::string::npos);
+  for (int k = 0; k < 3; ++k) {
+    EXPECT_EQ(r.net->report(k).health, DriveHealth::kFault) << k;
+    EXPECT_EQ(r.net->report(k).fault_code, (1U << 16) | 0x6100U) << k;
+    EXPECT_EQ(r.driveState(k), S::kFault) << k;
+    EXPECT_EQ(r.emulator->appliedTorque()(k), 0.0) << k;
+  }
+  const double q_stopped = r.emulator->plant().state().q(r.m.actuated[0]);
+  r.cycles(5, DriveTarget::kEnabled, tau);
+  EXPECT_EQ(r.emulator->plant().state().q(r.m.actuated[0]), q_stopped) << "a faulted plant stands";
+  r.net->reset(r.t, r.master_out);
+  r.cycles(10, DriveTarget::kEnabled, tau);
+  EXPECT_FALSE(r.emulator->plantFault());
+  EXPECT_EQ(r.emulator->plantRecoveries(), 1U);
+  expectAllUsable(r);
+  for (int k = 0; k < 3; ++k) {
+    EXPECT_EQ(r.driveState(k), S::kOperationEnabled) << k;
+    EXPECT_NEAR(r.emulator->appliedTorque()(k), tau[k], 2.5e-3) << k;
+  }
+  EXPECT_NE(r.emulator->plant().state().q(r.m.actuated[0]), q_stopped) << "the plant moves again";
+  // A drive whose fault persists keeps the plant faulted.
+  r.emulator->node(1).setFaultPersists(true);
+  r.emulator->injectPlantFault(r.t, r.emu_out);
+  r.pump();
+  r.cycles(3, DriveTarget::kEnabled, tau);
+  r.net->reset(r.t, r.master_out);
+  r.cycles(10, DriveTarget::kEnabled, tau);
+  EXPECT_TRUE(r.emulator->plantFault());
+  EXPECT_EQ(r.driveState(1), S::kFault);
 }
 
 TEST(DriveNetwork, ACycleDoesNotAllocate) {
