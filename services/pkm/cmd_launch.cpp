@@ -43,7 +43,9 @@ extern const char* const kLaunchHelp =
     "service's writers and command readers are matched and the supervisor has published its\n"
     "state, pkm prints the line '[launch] stack up: ...' (wait for it in scripts, or run\n"
     "pkm status --wait-ready).\n\n"
-    "Ctrl-C / SIGTERM / SIGHUP are forwarded to every service (SIGHUP as SIGTERM); services\n"
+    "Ctrl-C / SIGTERM / SIGHUP are forwarded to every service (SIGHUP as SIGTERM), in order:\n"
+    "the supervisor, estimator and controller first, then the gateway (it disables the\n"
+    "drives), then the emulator, each once the ones before have exited; services\n"
     "that have not exited after --grace seconds (default 5; a second Ctrl-C cuts it short) are\n"
     "killed with SIGKILL, and then `fastdds shm clean` removes their shared-memory files.\n"
     "Each service runs in its own process group and gets SIGTERM if pkm itself dies, so\n"
@@ -382,7 +384,9 @@ int runLaunch(const std::vector<std::string>& argv_in) {
     }
   }
   stop = true;
-  const int killed = children.shutdown(stop_signal, grace);
+  // The gateway and the emulator stop last: the gateway disables the drives and stops the
+  // PDOs on a bus that is still there, and no peer sees the gateway (the clock) go first.
+  const int killed = children.shutdown(stop_signal, grace, {"gateway", "emulator"});
   if (observer.joinable()) observer.join();
   const bool clean = children.allExitedCleanly() && killed == 0 && !unexpected;
   const bool demo_ok = !demo || demo_rc == 0;

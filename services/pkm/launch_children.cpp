@@ -9,6 +9,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
@@ -263,22 +264,42 @@ int ChildSet::running() const {
   return n;
 }
 
-int ChildSet::shutdown(int sig, std::chrono::milliseconds grace) {
+int ChildSet::shutdown(int sig, std::chrono::milliseconds grace,
+                       const std::vector<std::string>& last) {
   shutdown_signal_ = sig;
-  signalAll(sig);
   const auto until = Clock::now() + grace;
-  while (running() > 0) {
-    const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(until - Clock::now());
-    if (left.count() <= 0) break;
-    const ChildEvent e = pump(left);
-    if (e.kind == ChildEvent::kSignal && (e.signal == SIGINT || e.signal == SIGTERM)) {
-      log(std::string("second SIG") + sigabbrev_np(e.signal) + ": killing at once", true);
-      break;
+  // Stage 0: every child not in `last`; stage i > 0: the children named last[i - 1].
+  const auto stageOf = [&](const Child& c) {
+    const auto it = std::find(last.begin(), last.end(), c.name);
+    return it == last.end() ? std::size_t{0} : static_cast<std::size_t>(it - last.begin()) + 1;
+  };
+  const auto runningIn = [&](std::size_t stage) {
+    int n = 0;
+    for (const auto& c : children_) n += c.running && stageOf(c) == stage ? 1 : 0;
+    return n;
+  };
+  bool cut = false;
+  for (std::size_t stage = 0; stage <= last.size() && !cut; ++stage) {
+    for (const auto& c : children_) {
+      if (c.running && stageOf(c) == stage) kill(-c.pid, sig);
     }
-    if (e.kind == ChildEvent::kExited) {
-      const bool clean = (WIFEXITED(e.status) && WEXITSTATUS(e.status) == 0) ||
-                         (WIFSIGNALED(e.status) && WTERMSIG(e.status) == sig);
-      log(e.name + " stopped (" + describeStatus(e.status) + ")", !clean);
+    while (runningIn(stage) > 0) {
+      const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(until - Clock::now());
+      if (left.count() <= 0) {
+        cut = true;
+        break;
+      }
+      const ChildEvent e = pump(left);
+      if (e.kind == ChildEvent::kSignal && (e.signal == SIGINT || e.signal == SIGTERM)) {
+        log(std::string("second SIG") + sigabbrev_np(e.signal) + ": killing at once", true);
+        cut = true;
+        break;
+      }
+      if (e.kind == ChildEvent::kExited) {
+        const bool clean = (WIFEXITED(e.status) && WEXITSTATUS(e.status) == 0) ||
+                           (WIFSIGNALED(e.status) && WTERMSIG(e.status) == sig);
+        log(e.name + " stopped (" + describeStatus(e.status) + ")", !clean);
+      }
     }
   }
   const int before = killed_;

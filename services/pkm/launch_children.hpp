@@ -60,8 +60,10 @@ class ChildSet {
   int running() const;
   /// Sends sig to all, pumps until every child has exited or grace has passed (a second
   /// SIGINT / SIGTERM cuts it short), then SIGKILLs the rest and cleans shared memory.
-  /// Returns the number of children that had to be killed.
-  int shutdown(int sig, std::chrono::milliseconds grace);
+  /// Returns the number of children that had to be killed. In stages: first every child not
+  /// named in `last`, then those of `last` one name after the other, each stage once the one
+  /// before has exited (all within the one grace).
+  int shutdown(int sig, std::chrono::milliseconds grace, const std::vector<std::string>& last = {});
 
   /// True if every child exited with status 0 or by the signal shutdown() sent.
   bool allExitedCleanly() const;

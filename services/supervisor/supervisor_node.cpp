@@ -201,7 +201,8 @@ int SupervisorNode::run(const std::atomic<bool>& stop) {
     s.pollJointState();
     s.pollEstimate();
     s.pollTrajectories();
-    s.core.watchPeers(s.liveness());
+    // A peer that leaves once the stop is on is no loss: pkm launch stops the services together.
+    if (!stop.load()) s.core.watchPeers(s.liveness());
     s.logNotes();
     {  // drain drive_command samples (read only for the controller's liveliness)
       msg::DriveCommand c;

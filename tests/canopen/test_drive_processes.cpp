@@ -333,6 +333,23 @@ TEST(DriveStack, LaunchCanSimRunsTheDemoThroughTheCanPath) {
   EXPECT_NE(r.out.find("[launch] demo passed"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("[launch] stopped: every service exited cleanly"), std::string::npos)
       << r.out;
+  // The stop order: the gateway and the emulator last (the emulator after the gateway), so a
+  // clean stop shows no ESTOP and no missing TPDO.
+  const auto stopped = [&](const std::string& name) {
+    return r.out.find("[launch] " + name + " stopped (");
+  };
+  for (const char* name : {"supervisor", "estimator", "controller", "gateway", "emulator"}) {
+    EXPECT_NE(stopped(name), std::string::npos) << name << "\n" << r.out;
+  }
+  for (const char* name : {"supervisor", "estimator", "controller"}) {
+    EXPECT_LT(stopped(name), stopped("gateway")) << name << "\n" << r.out;
+  }
+  EXPECT_LT(stopped("gateway"), stopped("emulator")) << r.out;
+  const std::size_t stop_at = r.out.find("[launch] demo passed");
+  for (const char* spurious : {"no TPDO", "ESTOP", "heartbeat lost", "lost (liveliness)",
+                               "CAN transport cannot send", "error"}) {
+    EXPECT_EQ(r.out.find(spurious, stop_at), std::string::npos) << spurious << "\n" << r.out;
+  }
   std::ifstream in(out + "/report.json");
   const auto report = nlohmann::json::parse(in);
   const double rms = report["tracking"]["rms_error_m"].get<double>();
