@@ -150,5 +150,16 @@ TEST(BusLoad, TheVelocityPdoDoesNotFitThreeDrivesAtOneKilohertzOnOneMegabit) {
   EXPECT_NEAR(busLoadBudget(cfg, 1e6).cyclic_load, 1030.0 / 2000.0, 1e-12);
 }
 
+// sync_counter (1019h): the SYNC carries one byte, 65 bits instead of 55 (worst case).
+TEST(BusLoad, TheSyncCounterByteCostsTenBitsPerCycle) {
+  NetworkConfig cfg;
+  cfg.period_ns = 1'000'000;
+  cfg.drives.resize(3);
+  const int without = busLoadBudget(cfg, 1e6).bits_per_cycle;
+  cfg.sync_counter = 4;
+  EXPECT_EQ(busLoadBudget(cfg, 1e6).bits_per_cycle, without + 10);
+  EXPECT_EQ(worstCaseFrameBits(1) - worstCaseFrameBits(0), 10);
+}
+
 }  // namespace
 }  // namespace pkm::canopen

@@ -783,6 +783,18 @@ TEST(DriveNetwork, ATpdoOfAnEarlierSyncIsCountedLateNotTakenForTheNextCycle) {
   r.cycles(5, DriveTarget::kEnabled);
   expectAllUsable(r);  // one late cycle is no fault (missed_pdo_limit 3)
   for (int k = 0; k < 3; ++k) EXPECT_EQ(r.net->report(k).late_pdos, 1U);
+  // A gateway without the counter writes 1019h = 0: the drives no longer echo.
+  r.can.network.sync_counter = 0;
+  r.newMaster();
+  r.boot();
+  r.net->reset(r.t, r.master_out);  // they faulted when it took them out of operational (6007h)
+  r.cycles(8, DriveTarget::kEnabled);
+  expectAllUsable(r);
+  for (int k = 0; k < 3; ++k) {
+    EXPECT_EQ(r.emulator->node(k).dictionary().raw(0x1019, 0), 0U);
+    EXPECT_EQ(r.net->report(k).late_pdos, 0U);
+    EXPECT_EQ(r.net->feedback(k).statusword & 0xC000U, 0U);
+  }
 }
 
 // Without a SYNC counter, the cycle boundary: TPDOs that come after the cycle closed (the

@@ -161,10 +161,11 @@ std::vector<DriveNetwork::Step> DriveNetwork::buildScript(const DriveConfig& d) 
       std::nearbyint(1000.0 * d.torque_limit / (d.scaling.gear_ratio * d.scaling.rated_torque));
   down(od::kMaxTorque, 0, static_cast<std::uint16_t>(std::clamp(max_pm, 1.0, 32767.0)), 2);
   down(od::kTargetTorque, 0, 0, 2);
+  // 1019h before 1006h (CiA 301 lets a SYNC producer change it only while 1006h is 0). 0 is
+  // written too, so that a counter left by another master goes; a drive without 1019h skips it.
+  down(od::kSyncCounterOverflow, 0, static_cast<std::uint8_t>(cfg_.sync_counter), 1);
+  s.back().optional = cfg_.sync_counter == 0;
   down(od::kCommunicationCyclePeriod, 0, static_cast<std::uint32_t>(cfg_.period_ns / 1000), 4);
-  if (cfg_.sync_counter > 0) {
-    down(od::kSyncCounterOverflow, 0, static_cast<std::uint8_t>(cfg_.sync_counter), 1);
-  }
   down(od::kProducerHeartbeatTime, 0, static_cast<std::uint16_t>(cfg_.heartbeat_period_ms), 2);
   down(od::kConsumerHeartbeatTime, 1,
        (static_cast<std::uint32_t>(cfg_.master_node_id) << 16) |
