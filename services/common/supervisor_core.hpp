@@ -36,6 +36,9 @@
 //   3xxxh                         voltage (DC link)           FAULT: the drives share the supply
 //   anything else, and every gateway-side source (heartbeat, PDO, state machine, bus, start-up;
 //   sources 2..6) or the sim gateway's codes (source 0)        DEGRADED
+// The table sees the one code drive_status reports per drive: where a gateway-side fault
+// outranks the drive's EMCY in the gateway's report (bus-off, start-up, reboot, heartbeat lost,
+// no TPDO: drive_network.hpp), that fault's code is reported and the drive is DEGRADED.
 // Fewer than two drives left is ESTOP whatever the class (it overrides FAULT). A FAULT names the
 // joint, its code and class. The operator's reset acknowledges a FAULT-class code: it stays in
 // the faulted set (DEGRADED while it lasts) and stops the stack again only if it clears and

@@ -268,32 +268,31 @@ int ChildSet::shutdown(int sig, std::chrono::milliseconds grace,
                        const std::vector<std::string>& last) {
   shutdown_signal_ = sig;
   const auto until = Clock::now() + grace;
-  // Stage 0: every child not in `last`; stage i > 0: the children named last[i - 1].
+  // Stage 0: every child not in `last`; stage i > 0: the children named last[i - 1]. A stage
+  // waits for the one before at most grace / (number of stages): a child that ignores the
+  // signal must not keep the gateway from disabling the drives; it is killed at the end.
+  const std::size_t stages = last.size() + 1;
   const auto stageOf = [&](const Child& c) {
     const auto it = std::find(last.begin(), last.end(), c.name);
     return it == last.end() ? std::size_t{0} : static_cast<std::size_t>(it - last.begin()) + 1;
   };
   const auto runningIn = [&](std::size_t stage) {
     int n = 0;
-    for (const auto& c : children_) n += c.running && stageOf(c) == stage ? 1 : 0;
+    for (const auto& c : children_) {
+      n += c.running && (stage == stages || stageOf(c) == stage) ? 1 : 0;
+    }
     return n;
   };
   bool cut = false;
-  for (std::size_t stage = 0; stage <= last.size() && !cut; ++stage) {
-    for (const auto& c : children_) {
-      if (c.running && stageOf(c) == stage) kill(-c.pid, sig);
-    }
-    while (runningIn(stage) > 0) {
-      const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(until - Clock::now());
-      if (left.count() <= 0) {
-        cut = true;
-        break;
-      }
+  // Pumps until the children of `stage` (stages: every child) exited or `end` passed.
+  const auto waitFor = [&](std::size_t stage, Clock::time_point end) {
+    while (!cut && runningIn(stage) > 0) {
+      const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(end - Clock::now());
+      if (left.count() <= 0) return;
       const ChildEvent e = pump(left);
       if (e.kind == ChildEvent::kSignal && (e.signal == SIGINT || e.signal == SIGTERM)) {
         log(std::string("second SIG") + sigabbrev_np(e.signal) + ": killing at once", true);
         cut = true;
-        break;
       }
       if (e.kind == ChildEvent::kExited) {
         const bool clean = (WIFEXITED(e.status) && WEXITSTATUS(e.status) == 0) ||
@@ -301,7 +300,16 @@ int ChildSet::shutdown(int sig, std::chrono::milliseconds grace,
         log(e.name + " stopped (" + describeStatus(e.status) + ")", !clean);
       }
     }
+  };
+  for (std::size_t stage = 0; stage < stages && !cut; ++stage) {
+    for (const auto& c : children_) {
+      if (c.running && stageOf(c) == stage) kill(-c.pid, sig);
+    }
+    if (stage + 1 < stages) {
+      waitFor(stage, std::min(until, Clock::now() + grace / static_cast<int>(stages)));
+    }
   }
+  waitFor(stages, until);  // everyone, up to the grace
   const int before = killed_;
   if (running() > 0) {
     for (const auto& c : children_) {

@@ -62,7 +62,8 @@ class ChildSet {
   /// SIGINT / SIGTERM cuts it short), then SIGKILLs the rest and cleans shared memory.
   /// Returns the number of children that had to be killed. In stages: first every child not
   /// named in `last`, then those of `last` one name after the other, each stage once the one
-  /// before has exited (all within the one grace).
+  /// before has exited, or after grace / (number of stages) if it has not (all within the one
+  /// grace; what is left at its end is killed).
   int shutdown(int sig, std::chrono::milliseconds grace, const std::vector<std::string>& last = {});
 
   /// True if every child exited with status 0 or by the signal shutdown() sent.

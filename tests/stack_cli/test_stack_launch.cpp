@@ -206,6 +206,11 @@ TEST(StackLaunch, AServiceThatIgnoresSignalsIsKilledAfterTheGraceAndShmIsCleaned
             std::string::npos)
       << launch.err();
   EXPECT_NE(launch.out().find("fastdds shm clean"), std::string::npos) << launch.out();
+  // The stubborn controller does not keep the gateway (stopped after the others) from its
+  // clean stop: its stage waits for the one before only a share of the grace.
+  EXPECT_NE(launch.out().find("[launch] gateway stopped (exit status 0)"), std::string::npos)
+      << launch.out() << launch.err();
+  EXPECT_EQ(launch.err().find("gateway did not stop in time"), std::string::npos) << launch.err();
   expectAllGone(pids);
   EXPECT_EQ(dataSharingSegmentsOf(controller), 0) << "segments of the killed controller are left";
 }
