@@ -833,9 +833,13 @@ TEST(DriveNetwork, ATpdoAfterItsCycleClosedIsLateWithoutASyncCounter) {
   expectAllUsable(r);
   // 1019h out of range is refused by the master's configuration.
   NetworkConfig bad = r.can.network;
-  bad.sync_counter = 1;
   DriveNetwork net;
-  EXPECT_THROW(net.configure(bad), std::invalid_argument);
+  for (const int bad_value : {1, 5, 241, -4}) {
+    bad.sync_counter = bad_value;
+    EXPECT_THROW(net.configure(bad), std::invalid_argument) << bad_value;
+  }
+  bad.sync_counter = 240;
+  EXPECT_NO_THROW(net.configure(bad));
 }
 
 }  // namespace

@@ -52,7 +52,11 @@ CanBusConfig loadCanConfig(const std::string& path, const model::Mechanism& m) {
   if (auto f = s.child("velocity_pdo"); f.defined()) n.velocity_pdo = f.boolean();
   if (auto f = s.child("sync_counter"); f.defined()) {
     const int v = f.integer();
-    if (v != 0 && (v < 2 || v > 240)) f.fail("must be 0 (no SYNC counter) or 2..240 (1019h)");
+    if (v != 0 && (v < 2 || v > 240 || v % 4 == 1)) {
+      f.fail(
+          "must be 0 (no SYNC counter) or 2..240 (1019h), not 1 modulo 4 (the echo is its "
+          "two low bits)");
+    }
     n.sync_counter = v;
   }
   if (n.heartbeat_timeout_ns <= n.heartbeat_period_ms * 1'000'000LL) {

@@ -73,8 +73,11 @@ void DriveNetwork::configure(const NetworkConfig& cfg) {
   if (!validNodeId(cfg.master_node_id))
     throw std::invalid_argument("CAN network: master node id must be 1..127");
   if (cfg.period_ns <= 0) throw std::invalid_argument("CAN network: period must be positive");
-  if (cfg.sync_counter != 0 && (cfg.sync_counter < 2 || cfg.sync_counter > 240))
-    throw std::invalid_argument("CAN network: sync_counter must be 0 or 2..240 (1019h)");
+  // The echo is the counter's two low bits: N then 1 would echo the same for N = 1 mod 4.
+  if (cfg.sync_counter != 0 &&
+      (cfg.sync_counter < 2 || cfg.sync_counter > 240 || cfg.sync_counter % 4 == 1))
+    throw std::invalid_argument(
+        "CAN network: sync_counter must be 0 or 2..240 (1019h), and not 1 modulo 4");
   node_to_drive_.fill(-1);
   for (std::size_t k = 0; k < cfg.drives.size(); ++k) {
     const DriveConfig& d = cfg.drives[k];

@@ -86,7 +86,8 @@ struct NetworkConfig {
   /// matched to their SYNC by the cycle boundary only) or 2..240 (the SYNC carries a counter
   /// 1..sync_counter, CiA 301 7.2.5). With a counter the drives must echo its two low bits in
   /// statusword bits 14-15 (manufacturer-specific in CiA 402; the emulator does) of the TPDO
-  /// that answers it: ASSUMED for a real drive, leave 0 for drives that cannot.
+  /// that answers it: ASSUMED for a real drive, leave 0 for drives that cannot. Not 1 modulo 4
+  /// (N and then 1 would echo the same two bits).
   int sync_counter = 0;
   /// Start-up on a moving axis (see the script above): at rest below this joint speed, rad/s.
   double rest_velocity = 0.02;
