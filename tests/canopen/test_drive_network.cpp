@@ -11,6 +11,7 @@
 
 #include "allocation_counter.hpp"
 #include "can_rig.hpp"
+#include "emulator_control.hpp"
 #include "pkm/canopen/bus_load.hpp"
 #include "pkm/canopen/cob_id.hpp"
 #include "pkm/canopen/emcy.hpp"
@@ -556,6 +557,132 @@ TEST(DriveNetwork, GatewayRestartFindsDrivesInAnyStateAndMakesThemSafe) {
   }
 }
 
+// Start-up on a moving axis: the gateway restarts while the mechanism moves and the drives stay
+// powered (6007h 0: no reaction to the NMT pre-operational of the new gateway, found in
+// operation enabled; 6007h 3: quick stop by itself, found in quick stop active). The new gateway
+// quick-stops them and disables them only once they rest (6041h / 606Ch), not one SDO round
+// trip after the quick stop; the emulator's quick stop brakes without SYNC (free-run).
+TEST(DriveNetwork, ARestartedGatewayLetsAMovingAxisComeToRestBeforeDisableVoltage) {
+  for (const int abort_option : {0, 3}) {
+    CanRig r;
+    r.boot();
+    const double tau[3] = {0.5, -0.5, 0.5};
+    r.cycles(60, DriveTarget::kEnabled, tau);
+    ASSERT_EQ(r.driveState(0), S::kOperationEnabled);
+    ASSERT_FALSE(r.emulator->plantFault());
+    for (int k = 0; k < 3; ++k) {
+      r.emulator->node(k).dictionary().setSigned(0x6007, 0, abort_option);
+    }
+    const int j0 = r.m.actuated[0];
+    const double v_start = std::fabs(r.emulator->plant().state().qd(j0));
+    ASSERT_GT(v_start, 0.2) << "the axis must move for this test to mean anything";
+    r.master_alive = false;
+    r.idle(5 * kMs);
+    r.newMaster();
+    r.master_alive = true;
+    r.net->start(r.t, r.master_out);
+    r.pump();
+    std::int64_t t_qs = -1, t_off = -1;
+    double v_qs = 0.0, v_off = -1.0;
+    for (int i = 0; i < 10000 && !r.net->booted(); ++i) {
+      r.idle(kMs);
+      const S s = r.driveState(0);
+      const double v = std::fabs(r.emulator->plant().state().qd(j0));
+      if (s == S::kQuickStopActive && t_qs < 0) {
+        t_qs = r.t;
+        v_qs = v;
+      }
+      if (s == S::kSwitchOnDisabled && t_off < 0) {
+        t_off = r.t;
+        v_off = v;
+      }
+    }
+    ASSERT_TRUE(r.net->booted());
+    EXPECT_EQ(r.net->report(0).initial_statusword & 0x6F,
+              abort_option == 0 ? 0x27 : 0x07);  // operation enabled / quick stop active
+    ASSERT_GE(t_qs, 0) << "6007h " << abort_option;
+    ASSERT_GT(t_off, t_qs) << "6007h " << abort_option;
+    EXPECT_GT(v_qs, 0.1) << "quick-stopped while moving";
+    EXPECT_LE(v_off, 2.0 * r.can.network.rest_velocity)
+        << "disable voltage at " << v_off << " rad/s, " << (t_off - t_qs) / kMs
+        << " ms after the quick stop (6007h " << abort_option << ")";
+    EXPECT_LT(t_off - t_qs, r.can.network.rest_timeout_ns);
+    expectAllUsable(r);
+    for (int k = 0; k < 3; ++k) EXPECT_EQ(r.driveState(k), S::kSwitchOnDisabled) << k;
+  }
+}
+
+// The wait is bounded: an axis still moving at rest_timeout is not switched off (it goes on
+// braking in quick stop active); its start-up fails at 606Ch with 08000022h (device state).
+TEST(DriveNetwork, AnAxisThatDoesNotComeToRestInTimeFailsItsStartUpStillBraking) {
+  CanRig r;
+  r.boot();
+  const double tau[3] = {0.5, -0.5, 0.5};
+  r.cycles(60, DriveTarget::kEnabled, tau);
+  for (int k = 0; k < 3; ++k) r.emulator->node(k).dictionary().setSigned(0x6007, 0, 0);
+  r.master_alive = false;
+  r.idle(5 * kMs);
+  r.can.network.rest_timeout_ns = 20 * kMs;
+  r.newMaster();
+  r.master_alive = true;
+  r.boot();
+  ASSERT_TRUE(r.net->booted());
+  const DriveReport& rep = r.net->report(0);
+  EXPECT_EQ(rep.health, DriveHealth::kConfigFailed);
+  EXPECT_EQ(rep.sdo_abort, sdo_abort::kDeviceState);
+  EXPECT_EQ(rep.sdo_index, 0x606C);
+  EXPECT_NE(rep.check_value, 0U);  // the velocity it still had
+  EXPECT_EQ(r.driveState(0), S::kQuickStopActive);
+  EXPECT_FALSE(r.net->operational(0));
+}
+
+// The emulator's plant fault (the simulated mechanism failed: every drive faults with 6100h)
+// clears with the operator's fault reset: the drives enable again and the plant moves again.
+TEST(DriveNetwork, APlantFaultClearsWithTheFaultResetAndTheDrivesRunAgain) {
+  CanRig r;
+  r.boot();
+  const double tau[3] = {0.3, -0.3, 0.3};
+  r.cycles(10, DriveTarget::kEnabled, tau);
+  expectAllUsable(r);
+  emu::ControlContext ctx;  // the emulator's control command (pkm-drive-emulator --send)
+  ctx.emulator = r.emulator.get();
+  ctx.out = &r.emu_out;
+  ctx.now_ns = r.t;
+  EXPECT_EQ(emu::applyControlCommand("plant-fault", ctx), "ok plant-fault");
+  r.pump();
+  r.cycles(5, DriveTarget::kEnabled, tau);
+  ASSERT_TRUE(r.emulator->plantFault());
+  EXPECT_NE(emu::applyControlCommand("status", ctx).find("| plant fault"), std::string::npos);
+  for (int k = 0; k < 3; ++k) {
+    EXPECT_EQ(r.net->report(k).health, DriveHealth::kFault) << k;
+    EXPECT_EQ(r.net->report(k).fault_code, (1U << 16) | 0x6100U) << k;
+    EXPECT_EQ(r.driveState(k), S::kFault) << k;
+    EXPECT_EQ(r.emulator->appliedTorque()(k), 0.0) << k;
+  }
+  const double q_stopped = r.emulator->plant().state().q(r.m.actuated[0]);
+  r.cycles(5, DriveTarget::kEnabled, tau);
+  EXPECT_EQ(r.emulator->plant().state().q(r.m.actuated[0]), q_stopped) << "a faulted plant stands";
+  r.net->reset(r.t, r.master_out);
+  r.cycles(10, DriveTarget::kEnabled, tau);
+  EXPECT_FALSE(r.emulator->plantFault());
+  EXPECT_EQ(r.emulator->plantRecoveries(), 1U);
+  expectAllUsable(r);
+  for (int k = 0; k < 3; ++k) {
+    EXPECT_EQ(r.driveState(k), S::kOperationEnabled) << k;
+    EXPECT_NEAR(r.emulator->appliedTorque()(k), tau[k], 2.5e-3) << k;
+  }
+  EXPECT_NE(r.emulator->plant().state().q(r.m.actuated[0]), q_stopped) << "the plant moves again";
+  // A drive whose fault persists keeps the plant faulted.
+  r.emulator->node(1).setFaultPersists(true);
+  r.emulator->injectPlantFault(r.t, r.emu_out);
+  r.pump();
+  r.cycles(3, DriveTarget::kEnabled, tau);
+  r.net->reset(r.t, r.master_out);
+  r.cycles(10, DriveTarget::kEnabled, tau);
+  EXPECT_TRUE(r.emulator->plantFault());
+  EXPECT_EQ(r.driveState(1), S::kFault);
+}
+
 TEST(DriveNetwork, ACycleDoesNotAllocate) {
 #if !PKM_ALLOCATION_COUNTER
   GTEST_SKIP() << "allocation counting is unavailable under AddressSanitizer (it owns malloc)";
@@ -587,12 +714,132 @@ TEST(DriveNetwork, ACycleDoesNotAllocate) {
       to_bus.clear();
       for (const Frame& t : tpdos) r.net->onFrame(t, r.t, to_bus);
       r.net->endCycle(r.t);
+      r.net->onFrame(tpdos[0], r.t, to_bus);  // a late TPDO: counted and dropped
       r.net->poll(r.t, to_bus);
       to_bus.clear();
     }
     allocations = count.count();
   }
   EXPECT_EQ(allocations, 0);
+  EXPECT_EQ(r.net->report(0).late_pdos, 100U);  // the late path ran in the measurement
+}
+
+// Every TPDO matched to its SYNC, with the SYNC counter (1019h = 4): the drives answer SYNC k,
+// but their TPDOs reach the master only after it sent SYNC k + 1. They are counted late and
+// complete nothing; the TPDOs that answer SYNC k + 1 do.
+TEST(DriveNetwork, ATpdoOfAnEarlierSyncIsCountedLateNotTakenForTheNextCycle) {
+  CanRig r([](CanBusConfig& c) { c.network.sync_counter = 4; });
+  r.boot();
+  ASSERT_TRUE(r.net->booted());
+  for (int k = 0; k < 3; ++k) EXPECT_EQ(r.emulator->node(k).dictionary().raw(0x1019, 0), 4U);
+  r.cycles(10, DriveTarget::kEnabled);
+  expectAllUsable(r);
+  // The SYNCs on the bus carry the counter 1, 2, 3, 4, 1, ... (CiA 301 7.2.5).
+  std::vector<int> counters;
+  for (const Frame& f : r.bus.trace()) {
+    if (f.cobId() == 0x080) counters.push_back(f.len == 1 ? f.data[0] : 0);
+  }
+  ASSERT_GE(counters.size(), 10U);
+  for (std::size_t i = 0; i < counters.size(); ++i) {
+    EXPECT_EQ(counters[i], static_cast<int>(i % 4) + 1) << i;
+  }
+  for (int k = 0; k < 3; ++k) {
+    EXPECT_EQ(r.net->report(k).late_pdos, 0U);
+    EXPECT_EQ(r.net->report(k).missed_pdos, 0U);
+    EXPECT_EQ(r.net->feedback(k).statusword & 0xC000U, 0U) << "the echo is stripped";
+  }
+  const double zero[kMaxDrives] = {};
+  // Cycle k: the drives get SYNC k and answer; the master sees nothing in its window.
+  r.setTargets(DriveTarget::kEnabled);
+  r.net->beginCycle(zero, r.t, r.master_out);
+  Frame f;
+  while (r.emu_ep->receive(f) == IoStatus::kOk) r.emulator->onFrame(f, r.t, r.emu_out);
+  r.net->endCycle(r.t);
+  r.t += r.can.network.period_ns;
+  std::vector<Frame> late;
+  while (r.master_ep->receive(f) == IoStatus::kOk) late.push_back(f);
+  ASSERT_GE(late.size(), 3U);
+  // Cycle k + 1: SYNC k + 1 goes out, then the answers to SYNC k come in.
+  r.setTargets(DriveTarget::kEnabled);
+  r.net->beginCycle(zero, r.t, r.master_out);
+  for (const Frame& l : late) r.net->onFrame(l, r.t, r.master_out);
+  EXPECT_FALSE(r.net->cycleComplete()) << "TPDOs of SYNC k taken as answers to SYNC k + 1";
+  for (int k = 0; k < 3; ++k) {
+    EXPECT_FALSE(r.net->feedback(k).fresh) << k;
+    EXPECT_EQ(r.net->report(k).late_pdos, 1U) << k;
+  }
+  r.pump();  // the drives answer SYNC k + 1
+  EXPECT_TRUE(r.net->cycleComplete());
+  r.net->endCycle(r.t);
+  for (int k = 0; k < 3; ++k) {
+    EXPECT_TRUE(r.net->feedback(k).fresh) << k;
+    EXPECT_EQ(r.net->report(k).missed_pdos, 1U) << "cycle k missed its TPDO, drive " << k;
+    EXPECT_EQ(r.net->report(k).late_pdos, 1U) << k;
+  }
+  int late_events = 0;
+  NetworkEvent e;
+  while (r.net->nextEvent(e)) late_events += e.kind == NetworkEvent::kPdoLate ? 1 : 0;
+  EXPECT_EQ(late_events, 3);  // one per drive
+  r.cycles(5, DriveTarget::kEnabled);
+  expectAllUsable(r);  // one late cycle is no fault (missed_pdo_limit 3)
+  for (int k = 0; k < 3; ++k) EXPECT_EQ(r.net->report(k).late_pdos, 1U);
+  // A gateway without the counter writes 1019h = 0: the drives no longer echo.
+  r.can.network.sync_counter = 0;
+  r.newMaster();
+  r.boot();
+  r.net->reset(r.t, r.master_out);  // they faulted when it took them out of operational (6007h)
+  r.cycles(8, DriveTarget::kEnabled);
+  expectAllUsable(r);
+  for (int k = 0; k < 3; ++k) {
+    EXPECT_EQ(r.emulator->node(k).dictionary().raw(0x1019, 0), 0U);
+    EXPECT_EQ(r.net->report(k).late_pdos, 0U);
+    EXPECT_EQ(r.net->feedback(k).statusword & 0xC000U, 0U);
+  }
+}
+
+// Without a SYNC counter, the cycle boundary: TPDOs that come after the cycle closed (the
+// gateway receives them before it sends the next SYNC) are late, their data dropped.
+TEST(DriveNetwork, ATpdoAfterItsCycleClosedIsLateWithoutASyncCounter) {
+  CanRig r;
+  r.boot();
+  r.cycles(10, DriveTarget::kEnabled);
+  expectAllUsable(r);
+  const double tau[kMaxDrives] = {1.0, -1.0, 1.0};
+  r.cycles(50, DriveTarget::kEnabled, tau);  // moving: every TPDO has a new position
+  const std::int32_t before = r.net->feedback(0).position_counts;
+  r.setTargets(DriveTarget::kEnabled);
+  r.net->beginCycle(tau, r.t, r.master_out);
+  Frame f;
+  while (r.emu_ep->receive(f) == IoStatus::kOk) r.emulator->onFrame(f, r.t, r.emu_out);
+  r.net->endCycle(r.t);
+  std::vector<Frame> late;
+  while (r.master_ep->receive(f) == IoStatus::kOk) late.push_back(f);
+  bool moved = false;  // the late TPDO of drive 1 carries a new position (else this proves nothing)
+  for (const Frame& l : late) {
+    moved = moved || (l.cobId() == tpdoCobId(1, 1) &&
+                      static_cast<std::int32_t>(getU32(&l.data[2])) != before);
+  }
+  ASSERT_TRUE(moved);
+  for (const Frame& l : late) r.net->onFrame(l, r.t, r.master_out);  // after the cycle closed
+  for (int k = 0; k < 3; ++k) {
+    EXPECT_EQ(r.net->report(k).late_pdos, 1U) << k;
+    EXPECT_EQ(r.net->report(k).missed_pdos, 1U) << k;
+  }
+  EXPECT_EQ(r.net->feedback(0).position_counts, before) << "a late TPDO's data was taken";
+  r.t += r.can.network.period_ns;
+  r.cycle(tau);
+  EXPECT_TRUE(r.net->feedback(0).fresh);
+  EXPECT_NE(r.net->feedback(0).position_counts, before);
+  expectAllUsable(r);
+  // 1019h out of range is refused by the master's configuration.
+  NetworkConfig bad = r.can.network;
+  DriveNetwork net;
+  for (const int bad_value : {1, 5, 241, -4}) {
+    bad.sync_counter = bad_value;
+    EXPECT_THROW(net.configure(bad), std::invalid_argument) << bad_value;
+  }
+  bad.sync_counter = 240;
+  EXPECT_NO_THROW(net.configure(bad));
 }
 
 }  // namespace

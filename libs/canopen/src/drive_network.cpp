@@ -50,9 +50,9 @@ BusLoadBudget busLoadBudget(const NetworkConfig& cfg, double bitrate) {
   const int n = static_cast<int>(cfg.drives.size());
   const int rpdo_bytes = 4, tpdo_bytes = 8, tpdo2_bytes = 4;  // kRpdoEntries, kTpdo(2)Entries
   b.frames_per_cycle = 1 + (cfg.velocity_pdo ? 3 : 2) * n;
-  b.bits_per_cycle =
-      worstCaseFrameBits(0) + n * (worstCaseFrameBits(rpdo_bytes) + worstCaseFrameBits(tpdo_bytes) +
-                                   (cfg.velocity_pdo ? worstCaseFrameBits(tpdo2_bytes) : 0));
+  b.bits_per_cycle = worstCaseFrameBits(cfg.sync_counter > 0 ? 1 : 0) +
+                     n * (worstCaseFrameBits(rpdo_bytes) + worstCaseFrameBits(tpdo_bytes) +
+                          (cfg.velocity_pdo ? worstCaseFrameBits(tpdo2_bytes) : 0));
   const double period_s = static_cast<double>(cfg.period_ns) * 1e-9;
   b.cyclic_load = b.bits_per_cycle / (bitrate * period_s);
   const int hb = worstCaseFrameBits(1);
@@ -73,6 +73,11 @@ void DriveNetwork::configure(const NetworkConfig& cfg) {
   if (!validNodeId(cfg.master_node_id))
     throw std::invalid_argument("CAN network: master node id must be 1..127");
   if (cfg.period_ns <= 0) throw std::invalid_argument("CAN network: period must be positive");
+  // The echo is the counter's two low bits: N then 1 would echo the same for N = 1 mod 4.
+  if (cfg.sync_counter != 0 &&
+      (cfg.sync_counter < 2 || cfg.sync_counter > 240 || cfg.sync_counter % 4 == 1))
+    throw std::invalid_argument(
+        "CAN network: sync_counter must be 0 or 2..240 (1019h), and not 1 modulo 4");
   node_to_drive_.fill(-1);
   for (std::size_t k = 0; k < cfg.drives.size(); ++k) {
     const DriveConfig& d = cfg.drives[k];
@@ -139,6 +144,10 @@ std::vector<DriveNetwork::Step> DriveNetwork::buildScript(const DriveConfig& d) 
   // Whatever state it is in: stop (T11 from operation enabled), then power off (T12 / T7 / T9 /
   // T10) -> switch on disabled. A drive in fault stays in fault (reported) unless asked.
   down(od::kControlword, 0, controlword::kQuickStop, 2);
+  Step rest;  // a moving axis: its quick stop ramp runs to rest before the power goes off
+  rest.kind = Step::kWaitRest;
+  rest.index = od::kVelocityActual;
+  s.push_back(rest);
   down(od::kControlword, 0, controlword::kDisableVoltage, 2);
   if (cfg_.reset_faults_at_startup) {
     down(od::kControlword, 0, controlword::kFaultReset, 2);
@@ -155,6 +164,10 @@ std::vector<DriveNetwork::Step> DriveNetwork::buildScript(const DriveConfig& d) 
       std::nearbyint(1000.0 * d.torque_limit / (d.scaling.gear_ratio * d.scaling.rated_torque));
   down(od::kMaxTorque, 0, static_cast<std::uint16_t>(std::clamp(max_pm, 1.0, 32767.0)), 2);
   down(od::kTargetTorque, 0, 0, 2);
+  // 1019h before 1006h (CiA 301 lets a SYNC producer change it only while 1006h is 0). 0 is
+  // written too, so that a counter left by another master goes; a drive without 1019h skips it.
+  down(od::kSyncCounterOverflow, 0, static_cast<std::uint8_t>(cfg_.sync_counter), 1);
+  s.back().optional = cfg_.sync_counter == 0;
   down(od::kCommunicationCyclePeriod, 0, static_cast<std::uint32_t>(cfg_.period_ns / 1000), 4);
   down(od::kProducerHeartbeatTime, 0, static_cast<std::uint16_t>(cfg_.heartbeat_period_ms), 2);
   down(od::kConsumerHeartbeatTime, 1,
@@ -208,6 +221,12 @@ void DriveNetwork::event(NetworkEvent::Kind kind, int drive, std::uint32_t value
   ++ev_size_;
 }
 
+void DriveNetwork::lateTpdo(Drive& d, int k, std::uint32_t echo) {
+  ++d.rep.late_pdos;
+  if (!d.late_reported) event(NetworkEvent::kPdoLate, k, echo);
+  d.late_reported = true;
+}
+
 bool DriveNetwork::nextEvent(NetworkEvent& e) {
   if (ev_size_ == 0) return false;
   e = events_[ev_head_];
@@ -244,6 +263,7 @@ void DriveNetwork::startScript(Drive& d, std::int64_t now_ns, FrameSink& out) {
   d.configured = false;
   d.operational = false;
   d.script_started_ns = now_ns;
+  d.rest_started_ns = -1;
   d.hb.stop();
   d.fb = DriveFeedback{};
   d.missed = 0;
@@ -291,6 +311,44 @@ bool DriveNetwork::checkStep(Drive& d, const Step& s) {
   return true;
 }
 
+bool DriveNetwork::restStep(Drive& d, SdoResult r, std::int64_t now_ns, int k) {
+  const bool timed_out = now_ns - d.rest_started_ns > cfg_.rest_timeout_ns;
+  if (!d.rest_read_velocity) {  // 6041h
+    if (r != SdoResult::kDone) {
+      if (timed_out) failScript(d, d.sdo.abortCode(), k);
+      return false;  // retried at the next poll, within the bound
+    }
+    const Cia402State st = stateFromStatusword(static_cast<std::uint16_t>(d.sdo.valueU32()));
+    // Out of quick stop active by itself (ramp done, 605Ah 1..3) or in fault: nothing to wait.
+    if (st != Cia402State::kQuickStopActive && st != Cia402State::kOperationEnabled) return true;
+    if (!d.rest_no_velocity) {
+      d.rest_read_velocity = true;
+      d.rest_next_ns = now_ns;  // 606Ch at once
+      return false;
+    }
+    if (timed_out) return true;  // no 606Ch: the bound is all there is
+  } else {                       // 606Ch
+    d.rest_read_velocity = false;
+    if (r == SdoResult::kServerAbort) {
+      d.rest_no_velocity = true;
+    } else if (r == SdoResult::kDone) {
+      const auto v = static_cast<std::int32_t>(d.sdo.valueU32());
+      const double rest_counts = std::fabs(d.cfg.scaling.countsPerSecond(cfg_.rest_velocity));
+      if (std::fabs(static_cast<double>(v)) <= rest_counts) return true;
+      if (timed_out) {
+        d.rep.check_value = static_cast<std::uint32_t>(v);
+        failScript(d, sdo_abort::kDeviceState, k);
+        return false;
+      }
+    } else if (timed_out) {
+      failScript(d, d.sdo.abortCode(), k);
+      return false;
+    }
+  }
+  d.rest_next_ns = now_ns + cfg_.rest_poll_ns;
+  return false;
+}
+
 void DriveNetwork::runScript(Drive& d, std::int64_t now_ns, FrameSink& out) {
   const int k = static_cast<int>(&d - drives_.data());
   while (d.script_running) {
@@ -299,7 +357,15 @@ void DriveNetwork::runScript(Drive& d, std::int64_t now_ns, FrameSink& out) {
       const Step& s = d.script[d.step];
       const SdoResult r = d.sdo.result();
       d.issued = false;
-      if (r == SdoResult::kDone) {
+      if (s.kind == Step::kWaitRest) {
+        if (!restStep(d, r, now_ns, k)) {
+          if (!d.script_running) return;  // failed
+          continue;                       // the next poll of the wait
+        }
+        ++d.step;
+        d.attempts = 0;
+        d.rest_started_ns = -1;
+      } else if (r == SdoResult::kDone) {
         if (!checkStep(d, s)) {
           d.rep.check_value = d.sdo.valueU32();
           failScript(d, sdo_abort::kParameterIncompatible, k);
@@ -328,6 +394,25 @@ void DriveNetwork::runScript(Drive& d, std::int64_t now_ns, FrameSink& out) {
       return;
     }
     const Step& s = d.script[d.step];
+    if (s.kind == Step::kWaitRest) {
+      if (d.rest_started_ns < 0) {
+        // Only a drive found powered (operation enabled, quick stop active) may be moving.
+        const Cia402State found = stateFromStatusword(d.rep.initial_statusword);
+        if (found != Cia402State::kOperationEnabled && found != Cia402State::kQuickStopActive) {
+          ++d.step;
+          continue;
+        }
+        d.rest_started_ns = now_ns;
+        d.rest_next_ns = now_ns;
+        d.rest_read_velocity = false;
+        d.rest_no_velocity = false;
+      }
+      if (now_ns < d.rest_next_ns) return;
+      const std::uint16_t index = d.rest_read_velocity ? od::kVelocityActual : od::kStatusword;
+      if (!d.sdo.upload(index, 0, now_ns, out)) return;
+      d.issued = true;
+      return;
+    }
     if (s.kind == Step::kNmtStart) {
       out.push(encodeNmt(NmtCommand::kStart, d.cfg.node_id));
       d.operational = true;
@@ -374,6 +459,10 @@ void DriveNetwork::onFrame(const Frame& f, std::int64_t now_ns, FrameSink& out) 
           event(NetworkEvent::kPdoMalformed, k, f.len);
           return;
         }
+        if (!cycle_open_) {  // no echo in TPDO2: the cycle boundary only
+          lateTpdo(d, k, 4);
+          return;
+        }
         d.fb.velocity_counts = static_cast<std::int32_t>(v[0]);
         d.fb.velocity = d.cfg.scaling.jointVelocity(d.fb.velocity_counts);
         d.fb.velocity_fresh = true;
@@ -389,7 +478,21 @@ void DriveNetwork::onFrame(const Frame& f, std::int64_t now_ns, FrameSink& out) 
         event(NetworkEvent::kPdoMalformed, k, f.len);
         return;
       }
-      d.fb.statusword = static_cast<std::uint16_t>(v[0]);
+      std::uint16_t sw = static_cast<std::uint16_t>(v[0]);
+      if (!cycle_open_) {
+        lateTpdo(d, k, 4);
+        return;
+      }
+      if (cfg_.sync_counter > 0) {
+        const auto echo = static_cast<std::uint32_t>(sw >> 14);
+        if (echo != (sync_count_ & 3U)) {
+          lateTpdo(d, k, echo);
+          return;
+        }
+        sw &= 0x3FFFU;  // the echo is not part of the CiA 402 state
+      }
+      d.late_reported = false;
+      d.fb.statusword = sw;
       d.fb.position_counts = static_cast<std::int32_t>(v[1]);
       d.fb.torque_permille = static_cast<std::int16_t>(v[2] & 0xFFFFU);
       d.fb.position = d.cfg.scaling.jointAngle(d.fb.position_counts);
@@ -514,6 +617,7 @@ void DriveNetwork::updateHealth(Drive& d) {
 
 void DriveNetwork::beginCycle(const double* torque, std::int64_t now_ns, FrameSink& out) {
   ++cycles_;
+  cycle_open_ = true;
   PdoMapping rpdo;
   for (const PdoMapEntry& e : kRpdoEntries) rpdo.add(e.index, e.sub, e.bits);
   for (std::size_t k = 0; k < drives_.size(); ++k) {
@@ -545,7 +649,14 @@ void DriveNetwork::beginCycle(const double* torque, std::int64_t now_ns, FrameSi
     packPdo(rpdo, values, f);
     out.push(f);
   }
-  if (!bus_latched_) out.push(encodeSync());  // nothing goes out on a bus that is off
+  if (bus_latched_) return;     // nothing goes out on a bus that is off
+  if (cfg_.sync_counter > 0) {  // CiA 301: 1, 2, ..., 1019h, 1, ...
+    sync_count_ = sync_count_ >= cfg_.sync_counter ? std::uint8_t{1}
+                                                   : static_cast<std::uint8_t>(sync_count_ + 1);
+    out.push(encodeSync(sync_count_));
+  } else {
+    out.push(encodeSync());
+  }
 }
 
 bool DriveNetwork::cycleComplete() const {
@@ -559,6 +670,7 @@ bool DriveNetwork::cycleComplete() const {
 
 void DriveNetwork::endCycle(std::int64_t now_ns) {
   (void)now_ns;
+  cycle_open_ = false;
   for (std::size_t k = 0; k < drives_.size(); ++k) {
     Drive& d = drives_[k];
     if (!d.operational || bus_latched_) {

@@ -6,17 +6,28 @@
 // Start-up (start(), then poll() until booted()): NMT "enter pre-operational" to all nodes, then
 // per drive an SDO script that finds the drive in any state and brings it to a known one:
 //   read 1000h (must be a CiA 402 device), 1008h (name, segmented), 6041h, 603Fh;
-//   controlword quick stop then disable voltage (-> switch on disabled; a fault stays a fault
-//   unless reset_faults_at_startup); 6060h = 10, 605Ah, 6076h (must match rated_torque),
-//   6072h (max torque from the joint's limit), 6071h = 0, 1006h, 1017h, 1016h:1 (the drive
-//   watches the master's heartbeat);
-//   PDO mapping, each PDO disabled (COB-ID bit 31) before it is mapped and re-enabled after:
+//   controlword quick stop, then, for a drive found in operation enabled or quick stop active
+//   (its axis may be moving), wait until it is at rest: 6041h and 606Ch polled every
+//   rest_poll_ns until the drive left quick stop active by itself (605Ah 1..3: ramp done) or
+//   |606Ch| <= rest_velocity, bounded by rest_timeout_ns (still moving then: the start-up
+//   fails with abort 08000022h at 606Ch and the drive stays braking in quick stop; a drive
+//   without 606Ch is disabled at the bound); then disable voltage (-> switch on disabled; a
+//   fault stays a fault unless reset_faults_at_startup); 6060h = 10, 605Ah, 6076h (must match
+//   rated_torque), 6072h (max torque from the joint's limit), 6071h = 0, 1006h, 1017h, 1016h:1 (the
+//   drive watches the master's heartbeat); PDO mapping, each PDO disabled (COB-ID bit 31) before it
+//   is mapped and re-enabled after:
 //     RPDO1 0x200+node, synchronous: 6040h controlword (16) + 6071h target torque (16): 4 bytes
 //     TPDO1 0x180+node, every SYNC: 6041h statusword (16) + 6064h position (32) + 6077h torque
 //           (16): 8 bytes;  RPDO2..4 and TPDO2..4 disabled;
 //   read back 6061h (must be 10); NMT start.
 // Cyclic (beginCycle / onFrame / endCycle): one RPDO per drive then SYNC; each drive answers
-// the SYNC with its TPDO. No SDO traffic while cyclic (only after an operator reset that has
+// the SYNC with its TPDO. Every TPDO is matched to its SYNC: one that comes while no cycle is
+// open (after endCycle, before the next beginCycle: the gateway receives what is pending
+// before it sends the next SYNC) is late, and with sync_counter (1019h) each SYNC carries a
+// counter whose two low bits the drive echoes in statusword bits 14-15, so that a TPDO of an
+// earlier SYNC that comes after the next SYNC is late too. A late TPDO is counted
+// (DriveReport::late_pdos), its data dropped, and it completes no cycle: the cycle it belonged
+// to counted it missing. No SDO traffic while cyclic (only after an operator reset that has
 // to reconfigure a drive). The CiA 402 state machine of each drive is run by a Cia402Sequencer
 // towards the target the gateway sets.
 // Supervision: heartbeat consumer per drive (a silent drive is a fault), EMCY decoded into a
@@ -71,6 +82,17 @@ struct NetworkConfig {
   /// carries; joint velocity is then the backward difference of 6064h over the SYNC period.
   /// On for fewer drives or a slower cycle.
   bool velocity_pdo = false;
+  /// SYNC counter overflow value 1019h written to the drives: 0 (SYNC without data; TPDOs are
+  /// matched to their SYNC by the cycle boundary only) or 2..240 (the SYNC carries a counter
+  /// 1..sync_counter, CiA 301 7.2.5). With a counter the drives must echo its two low bits in
+  /// statusword bits 14-15 (manufacturer-specific in CiA 402; the emulator does) of the TPDO
+  /// that answers it: ASSUMED for a real drive, leave 0 for drives that cannot. Not 1 modulo 4
+  /// (N and then 1 would echo the same two bits).
+  int sync_counter = 0;
+  /// Start-up on a moving axis (see the script above): at rest below this joint speed, rad/s.
+  double rest_velocity = 0.02;
+  std::int64_t rest_timeout_ns = 3'000'000'000;
+  std::int64_t rest_poll_ns = 10'000'000;
 };
 
 /// Why a drive is not usable, most severe first in the order of reporting.
@@ -121,6 +143,7 @@ struct DriveReport {
   std::uint64_t emcy_count = 0;
   std::uint64_t missed_pdos = 0;  ///< cycles without TPDO (total)
   std::uint64_t malformed_pdos = 0;
+  std::uint64_t late_pdos = 0;  ///< TPDOs of an earlier SYNC (dropped; see the header)
   std::uint32_t sdo_abort = 0;  ///< of a failed start-up
   std::uint16_t sdo_index = 0;
   std::uint8_t sdo_sub = 0;
@@ -141,6 +164,7 @@ struct NetworkEvent {
     kRebooted,
     kPdoMissing,
     kPdoMalformed,
+    kPdoLate,  ///< the first late TPDO after a timely one (value: its SYNC echo, or 4: no cycle)
     kRefused,
     kDriveFault,       ///< statusword shows fault
     kBusState,         ///< value: BusState
@@ -223,7 +247,7 @@ class DriveNetwork {
 
  private:
   struct Step {
-    enum Kind : std::uint8_t { kUpload, kDownload, kNmtStart } kind = kUpload;
+    enum Kind : std::uint8_t { kUpload, kDownload, kNmtStart, kWaitRest } kind = kUpload;
     std::uint16_t index = 0;
     std::uint8_t sub = 0;
     std::uint32_t value = 0;
@@ -255,11 +279,15 @@ class DriveNetwork {
     bool operational = false;  ///< NMT start sent
     bool emcy_latched = false, hb_latched = false, pdo_latched = false, refused_latched = false;
     bool reboot_latched = false, fault_seen = false;
+    bool late_reported = false;  ///< kPdoLate sent; cleared by the next timely TPDO
     int missed = 0;
     std::uint16_t drive_code = 0;  ///< the drive's error code (EMCY / 603Fh)
     PdoMapping tpdo;
     PdoMapping tpdo2;  ///< velocity_pdo
     std::int64_t script_started_ns = 0;
+    // kWaitRest: since when, the next poll, which object is read next, whether 606Ch exists
+    std::int64_t rest_started_ns = -1, rest_next_ns = 0;
+    bool rest_read_velocity = false, rest_no_velocity = false;
   };
 
   static std::size_t idx(int k) { return static_cast<std::size_t>(k); }
@@ -267,9 +295,12 @@ class DriveNetwork {
   void startScript(Drive& d, std::int64_t now_ns, FrameSink& out);
   void runScript(Drive& d, std::int64_t now_ns, FrameSink& out);
   bool checkStep(Drive& d, const Step& s);
+  /// kWaitRest after a transfer ended: true when the step is done (false: keep waiting).
+  bool restStep(Drive& d, SdoResult r, std::int64_t now_ns, int k);
   void failScript(Drive& d, std::uint32_t abort, int k);
   void updateHealth(Drive& d);
   void event(NetworkEvent::Kind kind, int drive, std::uint32_t value);
+  void lateTpdo(Drive& d, int k, std::uint32_t echo);
   int driveOfNode(int node) const;
 
   NetworkConfig cfg_;
@@ -280,6 +311,8 @@ class DriveNetwork {
   bool bus_latched_ = false;
   bool transport_latched_ = false;
   bool started_ = false;
+  bool cycle_open_ = false;      ///< between beginCycle and endCycle
+  std::uint8_t sync_count_ = 0;  ///< of the last SYNC sent (sync_counter)
   std::int64_t next_master_heartbeat_ = 0;
   std::uint64_t cycles_ = 0, unknown_frames_ = 0, lost_events_ = 0;
   std::array<NetworkEvent, 64> events_{};
