@@ -122,8 +122,10 @@ for s in gateway estimator controller supervisor; do
 done
 grep -q '"finished": true' "$work/up-secured.log" || fail "secured: the demo's report does not say the circle finished"
 rms=$(sed -n 's/.*"rms_error": \([0-9.eE+-]*\).*/\1/p' "$work/up-secured.log" | head -n 1)
-awk -v r="$rms" 'BEGIN { exit !(r != "" && r < 0.01) }' ||
+awk -v r="$rms" 'BEGIN { exit !(r != "" && r < 0.01) }' || {
+  grep -E '^(gateway|estimator|controller|supervisor)_1 ' "$work/up-secured.log" | tail -n 30
   fail "secured: the demo's RMS tracking error '$rms' m (wanted < 0.01 m)"
+}
 echo "$me: secured demo circle ran: RMS tracking error $rms m, every service secured"
 
 # Bad input: a missing mechanism file, then a file that is no mechanism description.
