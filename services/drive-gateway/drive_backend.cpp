@@ -60,6 +60,7 @@ class DriveBackend final : public GatewayBackend {
     can_.network.period_ns = period_ns_;
     network_.configure(can_.network);
     if (network_.size() != n_) throw std::runtime_error("drives_can: one drive per actuated joint");
+    canopen::requireCyclicFit(can_.network, can_.bitrate);  // before the bus is touched
     port_ = canopen::openTransport(spec, canopen::TransportRole::kNode);
     io_.attach(*port_);
     const canopen::BusLoadBudget b = canopen::busLoadBudget(can_.network, can_.bitrate);
@@ -72,10 +73,6 @@ class DriveBackend final : public GatewayBackend {
         network_.size(), port_->describe(), b.frames_per_cycle, b.bits_per_cycle,
         100.0 * b.cyclic_load, can_.bitrate, 1.0 / cfg.period, b.worst_completion_bits,
         100.0 * (b.total_load - b.cyclic_load));
-    if (b.worst_completion_bits > can_.bitrate * cfg.period) {
-      spdlog::warn("pkm-drive-gateway: the cyclic frames may not fit in one period at {} bit/s",
-                   can_.bitrate);
-    }
   }
 
   bool start(const std::atomic<bool>& stop, GatewayContext& ctx) override {

@@ -4,6 +4,9 @@
 
 #include <gtest/gtest.h>
 
+#include <stdexcept>
+#include <string>
+
 #include <random>
 #include <vector>
 
@@ -159,6 +162,34 @@ TEST(BusLoad, TheSyncCounterByteCostsTenBitsPerCycle) {
   cfg.sync_counter = 4;
   EXPECT_EQ(busLoadBudget(cfg, 1e6).bits_per_cycle, without + 10);
   EXPECT_EQ(worstCaseFrameBits(1) - worstCaseFrameBits(0), 10);
+}
+
+// More drives than the cycle allows are refused, with the load and the rate that would fit.
+// Four drives at 1 kHz on 1 Mbit/s (the four-chain variant): SYNC 55 + 4 x (95 + 135) = 975
+// bits, plus one heartbeat (65) ahead of them = 1040 > 1000: at most 961 Hz.
+TEST(BusLoad, MoreDrivesThanTheCycleAllowsAreRefusedWithTheLoad) {
+  NetworkConfig cfg;
+  cfg.period_ns = 1'000'000;
+  cfg.drives.resize(3);
+  EXPECT_NO_THROW(requireCyclicFit(cfg, 1e6));  // 810 of 1000 bits
+  EXPECT_NEAR(maxCycleRate(cfg, 1e6), 1e6 / 810.0, 1e-9);
+  cfg.drives.resize(4);
+  EXPECT_EQ(busLoadBudget(cfg, 1e6).worst_completion_bits, 1040);
+  EXPECT_NEAR(maxCycleRate(cfg, 1e6), 1e6 / 1040.0, 1e-9);
+  try {
+    requireCyclicFit(cfg, 1e6);
+    ADD_FAILURE() << "four drives at 1 kHz on 1 Mbit/s accepted";
+  } catch (const std::invalid_argument& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("drives_can: 4 drives at 1000 Hz need up to 1040 bits per cycle"),
+              std::string::npos)
+        << m;
+    EXPECT_NE(m.find("104.0% of 1000000 bit/s x 1 ms"), std::string::npos) << m;
+    EXPECT_NE(m.find("at most 961 Hz"), std::string::npos) << m;
+    EXPECT_EQ(m.find('\n'), std::string::npos) << m;
+  }
+  cfg.period_ns = 1'040'000;  // 961.5 Hz: exactly one period
+  EXPECT_NO_THROW(requireCyclicFit(cfg, 1e6));
 }
 
 }  // namespace

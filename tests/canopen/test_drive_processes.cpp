@@ -5,7 +5,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <fstream>
+#include <sstream>
 
 #include <nlohmann/json.hpp>
 
@@ -318,6 +320,35 @@ TEST(DriveStack, DriveFaultsDegradeThenStopTheStack) {
     st = emulator.command("status");
   }
   EXPECT_EQ(st.find("operation enabled"), std::string::npos) << st;
+}
+
+// A bus that cannot carry the configured cycle: the gateway refuses at start-up, before it
+// opens the bus, with one line giving the computed load (3 drives at 1 kHz: 810 bits per
+// cycle in the worst case, on 500 kbit/s 162 % of a period; 617 Hz would fit).
+TEST(DriveStack, ABusThatCannotCarryTheCycleIsRefusedAtStartUp) {
+  const std::string yaml = DriveProcesses::dir() + "/slow-bus.yaml";
+  {
+    std::ifstream in(PKM_RIG_CAN_CONFIG);
+    std::stringstream ss;
+    ss << in.rdbuf();
+    std::string text = ss.str();
+    const auto at = text.find("bitrate: 1000000");
+    ASSERT_NE(at, std::string::npos);
+    text.replace(at, 16, "bitrate: 500000");
+    std::ofstream(yaml) << text;
+  }
+  const auto r =
+      runCommand(std::string(PKM_SIM_GATEWAY) + " --config " + yaml + " --dds-profiles " +
+                 PKM_PROFILES + " --domain " + std::to_string(20 + getpid() % 150) +
+                 " --transport unix:" + DriveProcesses::dir() + "/no-such-bus");
+  EXPECT_EQ(r.exit_code, 1) << r.out << r.err;
+  const std::string all = r.out + r.err;
+  EXPECT_NE(all.find("drives_can: 3 drives at 1000 Hz need up to 810 bits per cycle"),
+            std::string::npos)
+      << all;
+  EXPECT_NE(all.find("162.0% of 500000 bit/s"), std::string::npos) << all;
+  EXPECT_NE(all.find("at most 617 Hz"), std::string::npos) << all;
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
 }
 
 // pkm launch can-sim: pkm itself starts the emulator, the CAN gateway and the rest, runs the

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <stdexcept>
 
 #include "pkm/canopen/bus_load.hpp"
@@ -64,6 +65,26 @@ BusLoadBudget busLoadBudget(const NetworkConfig& cfg, double bitrate) {
   b.worst_completion_bits = b.bits_per_cycle + hb;
   b.all_in_one_cycle_bits = b.bits_per_cycle + (n + 1) * hb;
   return b;
+}
+
+double maxCycleRate(const NetworkConfig& cfg, double bitrate) {
+  return bitrate / busLoadBudget(cfg, bitrate).worst_completion_bits;
+}
+
+void requireCyclicFit(const NetworkConfig& cfg, double bitrate) {
+  const BusLoadBudget b = busLoadBudget(cfg, bitrate);
+  const double period_bits = bitrate * static_cast<double>(cfg.period_ns) * 1e-9;
+  if (b.worst_completion_bits <= period_bits) return;
+  char line[400];
+  std::snprintf(
+      line, sizeof line,
+      "drives_can: %zu drives at %.0f Hz need up to %d bits per cycle (SYNC, %d PDOs, one "
+      "heartbeat ahead of them: %.1f%% of %.0f bit/s x %.3g ms), more than one period "
+      "allows; at most %.0f Hz on this bus, or fewer drives per bus",
+      cfg.drives.size(), 1e9 / static_cast<double>(cfg.period_ns), b.worst_completion_bits,
+      b.frames_per_cycle - 1, 100.0 * b.worst_completion_bits / period_bits, bitrate,
+      static_cast<double>(cfg.period_ns) * 1e-6, std::floor(maxCycleRate(cfg, bitrate)));
+  throw std::invalid_argument(line);
 }
 
 void DriveNetwork::configure(const NetworkConfig& cfg) {

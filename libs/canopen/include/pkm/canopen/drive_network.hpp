@@ -191,6 +191,13 @@ struct BusLoadBudget {
   int all_in_one_cycle_bits = 0;  ///< every frame including all heartbeats (a loose bound)
 };
 BusLoadBudget busLoadBudget(const NetworkConfig& cfg, double bitrate);
+/// The highest cycle rate (Hz) at which the worst case of busLoadBudget still completes within
+/// one period: bitrate / worst_completion_bits (the rate does not change the bits per cycle).
+double maxCycleRate(const NetworkConfig& cfg, double bitrate);
+/// Refuses (std::invalid_argument, one line with the computed load and the rate that would
+/// fit) a bus whose cyclic frames may not complete within one period: more drives than the
+/// configured cycle allows. Start-up only.
+void requireCyclicFit(const NetworkConfig& cfg, double bitrate);
 
 class DriveNetwork {
  public:
