@@ -9,6 +9,7 @@ add_library(pkm_control
   src/kinematic_controller.cpp
   src/joint_pd_controller.cpp
   src/computed_torque_controller.cpp
+  src/null_space_qp.cpp
   src/torque_distribution.cpp
   src/control_step.cpp
   src/stiffness_bandwidth.cpp)

@@ -1,5 +1,6 @@
 add_executable(test_control test_trajectory.cpp test_tracking_observer.cpp
-                            test_torque_distribution.cpp test_controller_config_loader.cpp
+                            test_torque_distribution.cpp test_null_space_qp.cpp
+                            test_controller_config_loader.cpp
                             test_computed_torque.cpp test_kinematic_controller.cpp)
 target_include_directories(test_control PRIVATE ${PROJECT_SOURCE_DIR}/tests/common)
 target_link_libraries(test_control PRIVATE pkm::control pkm::control_config pkm::dynamics

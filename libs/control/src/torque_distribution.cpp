@@ -74,6 +74,7 @@ DistributionResult fitLimits(const kin::ActuatorVector& tau_m, double preload,
     const Interval iv = feasibleInterval(tau, n, limits);
     if (!iv.empty()) {
       r.alpha = std::clamp(0.0, iv.lo, iv.hi);
+      r.correction = std::fabs(r.alpha);
       tau += r.alpha * n;
       r.status = Status::kRedistributed;
       return r;
@@ -89,8 +90,45 @@ DistributionResult fitLimits(const kin::ActuatorVector& tau_m, double preload,
     const double beta = iv.empty() ? 0.5 * (iv.lo + iv.hi) : std::clamp(r.preload, iv.lo, iv.hi);
     tau += beta * n;
     r.alpha = beta - r.preload;
+    r.correction = std::fabs(r.alpha);
   }
   // Rounding of the closed form: the result never exceeds a limit.
+  for (Eigen::Index i = 0; i < nu; ++i) tau(i) = std::clamp(tau(i), -limits(i), limits(i));
+  return r;
+}
+
+DistributionResult fitLimits(const kin::ActuatorVector& tau_m, const kin::ActuatorVector& p,
+                             const NullBasis& N, const kin::ActuationJacobianT& GT,
+                             const kin::ActuatorVector& limits, kin::ActuatorVector& tau) noexcept {
+  DistributionResult r;
+  const Eigen::Index nu = tau_m.size();
+  tau = tau_m + p;
+  bool within = true;
+  for (Eigen::Index i = 0; i < nu; ++i) within = within && std::fabs(tau(i)) <= limits(i);
+  if (within) return r;
+  // Redistribute through null(G): the least ||beta|| with |tau_0 + N beta| <= L.
+  NullCoefficients beta;
+  QpResult q = nullSpaceCorrection(tau, N, limits, beta);
+  r.iterations = q.iterations;
+  r.qp = q.status;
+  if (q.status == QpStatus::kOptimal) {
+    r.status = Status::kRedistributed;
+  } else {
+    // No distribution within the limits: the largest feasible fraction of the motion
+    // torque (LP duality, null_space_qp.hpp), the preload kept in null(G) and the null
+    // component the least correction of it at s* tau_m.
+    r.status = Status::kSaturated;
+    r.scale = motionScale(GT, tau_m, limits);
+    tau = r.scale * tau_m + p;
+    q = nullSpaceCorrection(tau, N, limits, beta);
+    r.iterations += q.iterations;
+    r.qp = q.status;
+    // At s* the feasible set is a point or a face: kInfeasible here is rounding, and the
+    // last iterate is within it (the clamp below removes the rest).
+  }
+  if (q.status != QpStatus::kInvalidInput) tau.noalias() += N * beta;
+  r.alpha = beta.size() > 0 ? beta(0) : 0.0;
+  r.correction = beta.norm();
   for (Eigen::Index i = 0; i < nu; ++i) tau(i) = std::clamp(tau(i), -limits(i), limits(i));
   return r;
 }
@@ -148,6 +186,7 @@ TorqueDistributor::TorqueDistributor(const kin::ActuatorVector& limits,
   }
   n_.resize(0);
   tau0_.setZero(limits.size());
+  p_.setZero(limits.size());
 }
 
 kin::ActuatorVector TorqueDistributor::driveLimits(const model::Mechanism& m) {
@@ -188,7 +227,15 @@ DistributionResult TorqueDistributor::distribute(const kin::ActuationJacobianT& 
     }
     coefficient = std::max(c, beta);
   }
-  return fitLimits(tau0_, coefficient, n_, limits_, tau_a);
+  if (dim == 1) return fitLimits(tau0_, coefficient, n_, limits_, tau_a);  // closed form
+  // d > 1: the requested preload p = v_null + (coefficient - c) n, all in null(G).
+  p_ = tau0_ - tau_motion;
+  p_ += coefficient * n_;
+  N_ = basis_.leftCols(dim);
+  N_.col(0) = n_;  // the signed first vector: alpha is reported along n
+  DistributionResult r = fitLimits(tau_motion, p_, N_, GT, limits_, tau_a);
+  r.preload = coefficient;
+  return r;
 }
 
 }  // namespace pkm::ctl

@@ -10,22 +10,28 @@
 //    unit null vector n such that every drive's torque keeps the sign of n_i with
 //    |tau_i| >= tau_min (no zero crossings: against backlash). Drives with |n_i| < 1e-3 cannot
 //    be preloaded and are skipped.
-//  - Saturation (beyond the paper): when a drive would exceed its limit, tau = tau_0 + alpha n
-//    with alpha in the intersection of the per-drive intervals {alpha : |tau_0i + alpha n_i| <=
-//    L_i}; the alpha closest to 0 keeps as much preload as possible and the motion torque
-//    exactly (status kRedistributed). Exact for one degree of redundancy (the rig: nu = 3).
-//    When the intersection is empty no distribution within the limits exists: the motion
-//    torque is scaled to the largest feasible fraction s* (closed form, below) and the null
-//    component chosen inside the limits, which keeps the direction of the generalized force
-//    G tau (status kSaturated). With nu = 2 (no redundancy) only the scaling applies. With
-//    more than one degree of redundancy only the first null vector is searched (not
-//    exhaustive).
+//  - Saturation (beyond the paper): when a drive would exceed its limit, tau = tau_0 + N beta
+//    (N an orthonormal basis of null(G), beta in R^d, d = nu - 2) with the least ||beta||
+//    such that |tau_i| <= L_i for every drive: the motion torque is kept exactly and the
+//    requested preload as nearly as the limits allow (status kRedistributed). For d = 1 the
+//    feasible set is the intersection of per-drive intervals of alpha = beta (closed form,
+//    alpha closest to 0); for d > 1 it is a polytope and the problem a strictly convex QP,
+//    solved exactly by a bounded dual active-set method (null_space_qp.hpp, with its proof of
+//    termination). When no such beta exists the motion torque is scaled to the largest
+//    feasible fraction s* (an LP in (s, beta); closed form below for d = 1, by LP duality in
+//    null_space_qp.hpp for any d) and the null component chosen inside the limits nearest the
+//    requested preload, by the same problem at s* tau_m; this keeps the direction of the
+//    generalized force G tau (status kSaturated). The preload is not scaled: it lives in
+//    null(G) and is re-chosen within the limits. With nu = 2 (no redundancy) only the
+//    scaling applies.
 // The null vector of nu = 3 is n = normalise(g_1 x g_2) for the columns g_1, g_2 of G^T
 // (continuous in the configuration); for nu > 3 an orthonormal basis by Gram-Schmidt on
-// I - G^T G~, oriented for continuity with the previous cycle's first vector.
+// I - G^T G~, oriented for continuity with the previous cycle's first vector. The adaptive
+// preload (tau_min) acts along that first vector n.
 
 #include <Eigen/Core>
 
+#include "pkm/control/null_space_qp.hpp"
 #include "pkm/control/status.hpp"
 #include "pkm/kinematics/types.hpp"
 #include "pkm/model/mechanism.hpp"
@@ -42,7 +48,10 @@ struct DistributionResult {
   Status status = Status::kOk;  ///< kOk, kRedistributed or kSaturated
   double scale = 1.0;           ///< fraction of the motion torque applied (1 unless saturated)
   double preload = 0.0;         ///< coefficient of the (adaptive + projected) preload along n
-  double alpha = 0.0;           ///< extra null-space coefficient chosen for the limits
+  double alpha = 0.0;           ///< extra null-space coefficient along n chosen for the limits
+  double correction = 0.0;      ///< ||N beta||: the whole extra null component (|alpha| if d = 1)
+  int iterations = 0;           ///< active-set steps of the null-space QP (d > 1; 0 for d = 1)
+  QpStatus qp = QpStatus::kOptimal;  ///< status of the last null-space QP solved (d > 1)
 };
 
 /// Closed interval [lo, hi] (empty when lo > hi).
@@ -68,6 +77,15 @@ double feasibleScale(const kin::ActuatorVector& tau_m, const kin::ActuatorVector
 DistributionResult fitLimits(const kin::ActuatorVector& tau_m, double preload,
                              const kin::ActuatorVector& n, const kin::ActuatorVector& limits,
                              kin::ActuatorVector& tau) noexcept;
+
+/// Any degree of redundancy d = N.cols() >= 1: tau_m (motion), p (preload, in null(G):
+/// tau_0 = tau_m + p), N (orthonormal basis of null(G), nu x d), G^T, limits L > 0. The
+/// least ||beta|| with |tau_0 + N beta| <= L (kRedistributed), or, when there is none, the
+/// largest s with s tau_m + p + N beta within the limits and beta the least there
+/// (kSaturated); alpha is beta along the first column of N. Real-time safe.
+DistributionResult fitLimits(const kin::ActuatorVector& tau_m, const kin::ActuatorVector& p,
+                             const NullBasis& N, const kin::ActuationJacobianT& GT,
+                             const kin::ActuatorVector& limits, kin::ActuatorVector& tau) noexcept;
 
 /// Orthonormal basis of null(G) (nu - 2 columns) into basis; returns its dimension.
 /// prev_first (may be empty) orients the first vector for continuity (nu > 3).
@@ -96,7 +114,8 @@ class TorqueDistributor {
   kin::ActuatorVector limits_;
   PreloadConfig preload_;
   kin::BoundedMatrix<kin::kMaxJoints, kin::kMaxJoints> basis_;
-  kin::ActuatorVector n_, v_range_, v_null_, tau0_;
+  NullBasis N_;
+  kin::ActuatorVector n_, v_range_, v_null_, tau0_, p_;
 };
 
 }  // namespace pkm::ctl
