@@ -11,6 +11,7 @@ target_compile_definitions(bench_dynamics PRIVATE
                            PKM_RIG_CONFIG="${PROJECT_SOURCE_DIR}/deploy/config/hkust-rig.yaml")
 
 add_executable(bench_control bench_control.cpp)
+target_include_directories(bench_control PRIVATE ${PROJECT_SOURCE_DIR}/tests/common)
 target_link_libraries(bench_control PRIVATE pkm::control pkm::kinematics pkm::model
                                             benchmark::benchmark pkm_warnings)
 target_compile_definitions(bench_control PRIVATE

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "bench_main.hpp"
+#include "n_chain_rig.hpp"
 #include "pkm/control/computed_torque_controller.hpp"
 #include "pkm/control/control_step.hpp"
 #include "pkm/control/state_estimator.hpp"
@@ -82,6 +83,73 @@ BENCHMARK_CAPTURE(BM_ControlStep, kinematic, ctl::ControllerKind::kKinematic);
 BENCHMARK_CAPTURE(BM_ControlStep, pd, ctl::ControllerKind::kJointPd);
 BENCHMARK_CAPTURE(BM_ControlStep, computed_torque, ctl::ControllerKind::kComputedTorque);
 
+// d = 2: the 4-chain variant of issue 15 (rig + a fourth chain at (0.23, -0.35) m, theta4
+// actuated) with the drive limits lowered to 1 N m and a preload vector (2.5 N m entries)
+// whose null part exceeds them, so that the null-space QP (null_space_qp.hpp) runs with
+// active limits in every cycle. Counters: fraction of cycles redistributed / saturated, mean QP
+// steps.
+model::Mechanism fourChains(double torque_limit) {
+  model::Mechanism out = test::rigWithExtraChains(1);
+  for (model::Drive& d : out.drives) d.torque_limit = torque_limit;
+  return out;
+}
+
+Cycles cyclesOf(const model::Mechanism& m) {
+  Cycles out;
+  const kin::Geometry g = kin::Geometry::fromMechanism(m);
+  const ctl::Trajectory tr = demoCircle();
+  const double quantum = 2.0 * 3.141592653589793 / 20000.0;
+  for (int k = 0; k < 1000; ++k) {
+    const ctl::TrajectorySample s = tr.sample(k * 1e-3);
+    kin::JointVector q;
+    kin::inverseKinematics(g, s.p + Eigen::Vector2d(2e-4, -1e-4), g.branch, q);
+    kin::ActuatorVector qa;
+    kin::selectActuated(g, q, qa);
+    for (int i = 0; i < qa.size(); ++i) qa(i) = quantum * std::floor(qa(i) / quantum);
+    out.readings.push_back(qa);
+    out.refs.push_back(s);
+  }
+  return out;
+}
+
+void BM_ControlStepRedundant(benchmark::State& state, ctl::ControllerKind kind, bool active) {
+  const model::Mechanism m = fourChains(active ? 1.0 : 5.0);
+  ctl::ControllerConfig cfg;
+  cfg.preload.min_torque = 0.1;
+  if (active) {
+    cfg.preload.v.resize(4);
+    cfg.preload.v << 2.5, -2.5, 2.5, -2.5;
+  }
+  ctl::ControlStep step(m, kind, cfg);
+  static const Cycles c = cyclesOf(m);
+  step.reset(c.readings[0], c.refs[0].p);
+  kin::ActuatorVector tau(4);
+  std::size_t k = 0;
+  double redistributed = 0, saturated = 0, iterations = 0, failed = 0;
+  for (auto _ : state) {
+    const ctl::Status s = step.step(c.readings[k], c.refs[k], tau);
+    benchmark::DoNotOptimize(s);
+    benchmark::DoNotOptimize(tau.data());
+    redistributed += s == ctl::Status::kRedistributed;
+    saturated += s == ctl::Status::kSaturated;
+    failed += !ctl::producedTorque(s);
+    iterations += step.distribution().iterations;
+    k = (k + 1) % c.readings.size();
+  }
+  const double n = static_cast<double>(state.iterations());
+  state.counters["redistributed"] = redistributed / n;
+  state.counters["saturated"] = saturated / n;
+  state.counters["failed"] = failed / n;
+  state.counters["qp_steps"] = iterations / n;
+}
+BENCHMARK_CAPTURE(BM_ControlStepRedundant, d2_kinematic, ctl::ControllerKind::kKinematic, true);
+BENCHMARK_CAPTURE(BM_ControlStepRedundant, d2_computed_torque, ctl::ControllerKind::kComputedTorque,
+                  true);
+// The same with the rig's 5 N m limits and no preload vector (the QP rarely runs): the cost
+// of the solver is the difference.
+BENCHMARK_CAPTURE(BM_ControlStepRedundant, d2_computed_torque_within_limits,
+                  ctl::ControllerKind::kComputedTorque, false);
+
 // The estimator alone (FK update + observers + J, G^T, G~).
 void BM_EstimatorUpdate(benchmark::State& state) {
   const kin::Geometry g = kin::Geometry::fromMechanism(rig());
@@ -120,4 +188,5 @@ BENCHMARK(BM_ComputedTorque);
 PKM_BENCHMARK_MAIN(
     "bench_control",
     "micro-benchmarks of one real-time control cycle on the HKUST rig (FK update, observers,\n"
-    "computed torque, distribution)")
+    "computed torque, distribution), and on its 4-chain variant (d = 2) with the drive\n"
+    "limits active (the null-space QP in every cycle)")
