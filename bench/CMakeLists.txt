@@ -39,3 +39,9 @@ if(TARGET pkm_drive_emulator_node)
   target_compile_definitions(bench_canopen PRIVATE
                              PKM_RIG_CAN_CONFIG="${PROJECT_SOURCE_DIR}/deploy/config/hkust-rig-can.yaml")
 endif()
+
+# Cost against the number of chains N = 2..8 (control step, estimator, plant period).
+add_executable(bench_scaling bench_scaling.cpp)
+target_include_directories(bench_scaling PRIVATE ${PROJECT_SOURCE_DIR}/tests/common)
+target_link_libraries(bench_scaling PRIVATE pkm::control pkm::sim pkm::dynamics pkm::kinematics pkm::model
+                                            benchmark::benchmark pkm_warnings)
