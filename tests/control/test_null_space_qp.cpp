@@ -169,6 +169,9 @@ bool randomCase(std::mt19937& rng, int d, bool degenerate, Case& c) {
   }
   SmallVec coef(d);
   for (int k = 0; k < d; ++k) coef(k) = 1.5 * u(rng);
+  // Degenerate: half of them without preload, so that tau_0 = tau_m lies on the grid of the
+  // limits (drives exactly at their limit).
+  if (degenerate && u(rng) < 0.0) coef.setZero();
   c.p = c.N * coef;
   // The finite-limit rows of N keep rank d (the vertex enumeration needs a bounded polytope).
   Small F(nu, d);
