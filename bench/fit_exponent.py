@@ -9,9 +9,11 @@ import sys
 from collections import defaultdict
 
 runs = json.load(sys.stdin)["benchmarks"]
+# With --benchmark_repetitions the medians, otherwise the single runs.
+use_median = any(r.get("aggregate_name") == "median" for r in runs)
 series = defaultdict(list)
 for r in runs:
-    if r.get("run_type") != "iteration" or r.get("aggregate_name"):
+    if use_median != (r.get("aggregate_name") == "median"):
         continue
     m = re.match(r"(.*)/N:(\d+)$", r["run_name"] if "run_name" in r else r["name"])
     if m:
