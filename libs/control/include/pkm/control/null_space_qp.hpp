@@ -8,10 +8,10 @@
 //        subject to |tau_0,i + (N beta)_i| <= L_i      (2 nu linear inequalities)
 //     tau = tau_0 + N beta keeps the generalized force G tau = G tau_0 (G N = 0, eq. 2) and
 //     the requested preload as nearly as the limits allow. Solved by the dual active-set
-//     method of Goldfarb and Idnani (Math. Programming 27, 1983; Nocedal & Wright, Numerical
-//     Optimization, 2nd ed., §16.8 on dual methods, §16.5 for the primal one), specialised to
-//     the identity Hessian: the start is the unconstrained minimum beta = 0 (no phase 1), and
-//     an empty feasible set is detected, not assumed away.
+//     method of Goldfarb and Idnani (Math. Programming 27, 1983; for the active-set family
+//     see Nocedal & Wright, Numerical Optimization, 2nd ed., ch. 16, §16.5 for the primal
+//     method), specialised to the identity Hessian: the start is the unconstrained minimum
+//     beta = 0 (no phase 1), and an empty feasible set is detected, not assumed away.
 //
 //  2. The motion scaling (an LP in (s, beta)):
 //        maximise s in [0, 1]  subject to  exists beta: |s tau_m,i + p_i + (N beta)_i| <= L_i
@@ -23,18 +23,21 @@
 //
 // Termination of 1 (H = I; constraints s_j(beta) = n_j^T beta - b_j >= 0, j < 2 nu):
 //  - The method keeps an S-pair (beta, A): A a linearly independent set of constraints,
-//    beta the minimiser of ||beta||^2 on {s_j = 0, j in A} with multipliers u >= 0, so
-//    beta = N_A u. A violated constraint p is added by steps along z = (I - N_A N_A^+) n_p
-//    (the projection of n_p off the active normals) and, in the multipliers, along
-//    (-N_A^+ n_p, 1).
-//  - A full step (p becomes active) has length t2 = -s_p(beta) / ||z||^2 > 0 and, as
-//    z^T beta = z^T N_A u = 0, raises the objective by t2^2 ||z||^2 / 2 > 0: strictly.
+//    all holding with equality, beta the minimiser of ||beta||^2 on {s_j = 0, j in A}, with
+//    multipliers u >= 0: beta = N_A u. A violated constraint p is added by steps along
+//    z = (I - N_A N_A^+) n_p (the projection of n_p off the active normals) and, in the
+//    multipliers, along (-N_A^+ n_p, 1); meanwhile beta = N_A u + u_p n_p with u_p >= 0.
+//  - As z is orthogonal to N_A, z^T beta = u_p ||z||^2 >= 0, and a step of length t raises
+//    the objective ||beta||^2 / 2 by t ||z||^2 (u_p + t / 2) >= 0. A full step (p becomes
+//    active) has t2 = -s_p(beta) / ||z||^2 > 0: the increase is strict.
 //  - A partial step (an active multiplier reaches 0 first) drops one constraint and does not
 //    lower the objective; at most |A| <= d of them come before the next full step, because
-//    when A is empty z = n_p != 0 and the full step is not blocked.
-//  - When z = 0 and no multiplier blocks (no r_j > 0), p cannot be satisfied together with
-//    A: the feasible set is empty (Goldfarb-Idnani Theorem 3); the solver stops with
-//    kInfeasible.
+//    when A is empty z = n_p and nothing blocks (n_p = 0: the case below).
+//  - When z = 0 and no multiplier blocks (every r_j <= 0), the feasible set is empty: then
+//    n_p = N_A r, the active constraints hold with equality at beta, so
+//    s_p(beta) = sum_j r_j b_j - b_p < 0, and any feasible point x (n_j^T x >= b_j, r_j <= 0)
+//    has n_p^T x = sum_j r_j n_j^T x <= sum_j r_j b_j < b_p: p is violated. The solver stops
+//    with kInfeasible.
 //  - After each full step beta is the minimiser on the affine set of the new A, so it is a
 //    function of A alone; the objective strictly increases from one full step to the next,
 //    hence no A repeats (no cycling, whatever the choice of p and of the dropped constraint).
