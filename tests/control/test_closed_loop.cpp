@@ -5,8 +5,10 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
+#include "n_chain_rig.hpp"
 #include "pkm/control/closed_loop.hpp"
 #include "pkm/control/controller_config_loader.hpp"
 #include "pkm/control/stiffness_bandwidth.hpp"
@@ -105,6 +107,48 @@ TEST(ClosedLoop, RejectsATrajectoryOutsideTheWorkspace) {
     FAIL() << "accepted";
   } catch (const std::invalid_argument& e) {
     EXPECT_NE(std::string(e.what()).find("trajectory rejected"), std::string::npos) << e.what();
+  }
+}
+
+// d = 2 and 3 (the 4-chain variant and a fifth chain): with the drive limits at 1 N m and a
+// preload vector of +/-2.5 N m the null-space QP redistributes in (nearly) every cycle; the
+// null component moves nothing (eq. 2), so the path is that of the run without preload up to
+// the preload's leak through the one-cycle latency (G changes while the torque is held) and
+// the encoder quantisation: a few micrometres.
+TEST(ClosedLoop, RedistributionAtHigherRedundancyKeepsThePath) {
+  CircleTrajectory::Params cp;
+  cp.centre = {0.30, 0.0};
+  cp.radius = 0.05;
+  cp.frequency = 1.0;
+  cp.ramp_time = 0.5;
+  const Trajectory tr = CircleTrajectory(cp);
+  ClosedLoopOptions o;
+  o.duration = 2.0;
+  for (int extra : {1, 2}) {
+    model::Mechanism m = test::rigWithExtraChains(extra);
+    for (model::Drive& d : m.drives) d.torque_limit = 1.0;
+    const int nu = 3 + extra;
+    ControllerConfig plain, preloaded;
+    preloaded.preload.v.resize(nu);
+    for (int i = 0; i < nu; ++i) preloaded.preload.v(i) = (i % 2 == 0) ? 2.5 : -2.5;
+    const ClosedLoopResult a = runClosedLoop(m, ControllerKind::kComputedTorque, plain, tr, o);
+    const ClosedLoopResult b = runClosedLoop(m, ControllerKind::kComputedTorque, preloaded, tr, o);
+    ASSERT_EQ(a.trace.size(), b.trace.size());
+    const auto red = static_cast<std::size_t>(Status::kRedistributed);
+    const auto sat = static_cast<std::size_t>(Status::kSaturated);
+    EXPECT_EQ(a.status_counts[red] + a.status_counts[sat], 0) << "nu " << nu;
+    EXPECT_GT(b.status_counts[red], 9 * b.cycles / 10) << "nu " << nu;
+    EXPECT_EQ(b.status_counts[sat], 0) << "nu " << nu;
+    double diff = 0.0;
+    for (std::size_t k = 0; k < a.trace.size(); ++k) {
+      diff = std::max(diff, (a.trace[k].X - b.trace[k].X).norm());
+      for (int i = 0; i < nu; ++i) {
+        ASSERT_LE(std::fabs(b.trace[k].tau[static_cast<std::size_t>(i)]), 1.0 + 1e-12);
+      }
+    }
+    EXPECT_LT(diff, 5e-5) << "nu " << nu;
+    EXPECT_NEAR(b.rms_error, a.rms_error, 0.05 * a.rms_error) << "nu " << nu;
+    EXPECT_LT(a.rms_error, 2e-4) << "nu " << nu;
   }
 }
 
