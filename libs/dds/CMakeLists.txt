@@ -1,6 +1,7 @@
 # The one DDS layer: the only code that includes Fast DDS headers.
 add_library(pkm_dds src/participant.cpp src/endpoint.cpp src/raw_endpoint.cpp src/topics.cpp
-                    src/shm_cleanup.cpp src/security.cpp src/discovery.cpp)
+                    src/shm_cleanup.cpp src/security.cpp src/discovery.cpp
+                    src/wakeup.cpp)
 add_library(pkm::dds ALIAS pkm_dds)
 target_include_directories(pkm_dds PUBLIC include)
 find_package(OpenSSL REQUIRED)  # the DDS Security file checks (libssl-dev)

@@ -6,11 +6,16 @@
 #include "event_log.hpp"
 #include "pkm/control/controller_config_loader.hpp"
 #include "pkm/dds/endpoint.hpp"
+#include "pkm/dds/wakeup.hpp"
 #include "trajectory_plan.hpp"
 
 namespace pkm::svc {
 
 namespace {
+
+// The longest the thread sleeps without a sample: how soon it sees a stop request and
+// re-checks the supervisor's liveliness.
+constexpr std::chrono::milliseconds kIdleSlice{100};
 
 ctl::ControllerKind controllerKind(const std::string& name) {
   try {
@@ -29,9 +34,10 @@ struct ControllerNode::Impl {
       : core(m, controllerKind(kind_name), ctl::loadControllerConfig(config_path, m)),
         participant(participantOptions(args, "pkm-controller")),
         ee_reader(participant, dds::kEeStateTopic,
-                  cyclicProfile("ee_state", "reader", args.lockstep)),
-        traj_reader(participant, dds::kTrajectoryTopic, "trajectory_reader"),
-        sup_reader(participant, dds::kSupervisorStateTopic, "supervisor_state_reader"),
+                  cyclicProfile("ee_state", "reader", args.lockstep), wakeOnData()),
+        traj_reader(participant, dds::kTrajectoryTopic, "trajectory_reader", wakeOnData()),
+        sup_reader(participant, dds::kSupervisorStateTopic, "supervisor_state_reader",
+                   wakeOnData()),
         cmd_writer(participant, dds::kDriveCommandTopic,
                    cyclicProfile("drive_command", "writer", args.lockstep)),
         status_writer(participant, dds::kControllerStatusTopic, "controller_status_writer") {
@@ -41,6 +47,30 @@ struct ControllerNode::Impl {
     ee.theta().reserve(kin::kMaxJoints);
     ee.theta_dot().reserve(kin::kMaxJoints);
     sup.active_joints().reserve(kin::kMaxJoints);
+  }
+
+  dds::EndpointCallbacks wakeOnData() {
+    dds::EndpointCallbacks c;
+    c.wakeup = &wake;
+    return c;
+  }
+
+  // Everything pending: supervisor states and trajectories (events), then one cycle per
+  // usable ee_state, with the supervisor's newest state applied before each.
+  void drain() {
+    pollSupervisor();
+    pollTrajectories();
+    while (ee_reader.take(ee)) {
+      const ControllerEstimate e{ee.valid(), Eigen::Vector2d(ee.x(), ee.y()),
+                                 Eigen::Vector2d(ee.vx(), ee.vy()), ee.stamp().cycle(),
+                                 ee.stamp().time_ns()};
+      if (!core.accept(e)) {
+        ee_reader.countRejected();
+        continue;  // no command for an unusable estimate: the gateway's watchdog takes over
+      }
+      pollSupervisor();
+      cycleOnce(e);
+    }
   }
 
   void pollSupervisor() {
@@ -99,6 +129,7 @@ struct ControllerNode::Impl {
   }
 
   ControllerCore core;
+  dds::Wakeup wake;  // before the readers that post to it, so it outlives them
   dds::Participant participant;
   dds::Reader<msg::EndEffectorState> ee_reader;
   dds::Reader<msg::Trajectory> traj_reader;
@@ -123,20 +154,9 @@ ControllerNode::~ControllerNode() = default;
 int ControllerNode::run(const std::atomic<bool>& stop) {
   Impl& s = *impl_;
   while (!stop.load()) {
-    s.pollSupervisor();
-    s.pollTrajectories();
-    if (!s.ee_reader.wait(std::chrono::milliseconds(100))) continue;
-    while (s.ee_reader.take(s.ee)) {
-      const ControllerEstimate e{s.ee.valid(), Eigen::Vector2d(s.ee.x(), s.ee.y()),
-                                 Eigen::Vector2d(s.ee.vx(), s.ee.vy()), s.ee.stamp().cycle(),
-                                 s.ee.stamp().time_ns()};
-      if (!s.core.accept(e)) {
-        s.ee_reader.countRejected();
-        continue;  // no command for an unusable estimate: the gateway's watchdog takes over
-      }
-      s.pollSupervisor();
-      s.cycleOnce(e);
-    }
+    const std::uint32_t seen = s.wake.epoch();  // before the drain: a later sample moves it
+    s.drain();
+    s.wake.waitFor(seen, kIdleSlice);  // wakes on the next ee_state, supervisor_state, trajectory
   }
   return 0;
 }

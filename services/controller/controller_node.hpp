@@ -6,6 +6,17 @@
 // ESTOP (and FAULT, INIT) commands zero torque. In DEGRADED mode it distributes over the
 // remaining drives. The logic is ControllerCore's (services/common/controller_core.hpp,
 // ctl::ControlStep); the node reads the samples, calls the core and writes the command.
+//
+// Threading: the event-driven cycle. One thread, the one in run(), owns all of the node's
+// state (core, samples, event-log producer) and runs every cycle; there is no node mutex. The
+// data callbacks of the ee_state, supervisor_state and trajectory readers, on Fast DDS
+// threads, only post one dds::Wakeup (an atomic increment and a futex wake: no lock, no
+// cycle, no allocation). run() reads the wake-up's epoch, takes everything pending (the
+// supervisor's states and trajectories, then one cycle per ee_state), then sleeps on the
+// futex until the epoch moves. A callback holds its reader's lock and takes nothing else;
+// run() takes a reader's lock (inside take) while holding nothing: no lock order exists
+// between them, so the stall of the first data-callback design (start() draining a reader
+// under the node mutex a data callback was waiting for) cannot happen.
 
 #include <atomic>
 #include <memory>

@@ -4,15 +4,21 @@
 #include "event_log.hpp"
 #include "pkm/control/controller_config_loader.hpp"
 #include "pkm/dds/endpoint.hpp"
+#include "pkm/dds/wakeup.hpp"
 
 namespace pkm::svc {
+
+namespace {
+// The longest the thread sleeps without a sample: how soon it sees a stop request.
+constexpr std::chrono::milliseconds kIdleSlice{100};
+}  // namespace
 
 struct EstimatorNode::Impl {
   Impl(const model::Mechanism& m, const std::string& config_path, const ServiceArgs& args)
       : core(kin::Geometry::fromMechanism(m), ctl::loadControllerConfig(config_path, m).estimator),
         participant(participantOptions(args, "pkm-estimator")),
         js_reader(participant, dds::kJointStateTopic,
-                  cyclicProfile("joint_state", "reader", args.lockstep)),
+                  cyclicProfile("joint_state", "reader", args.lockstep), wakeOnData()),
         ee_writer(participant, dds::kEeStateTopic,
                   cyclicProfile("ee_state", "writer", args.lockstep)) {
     const auto n = static_cast<std::size_t>(core.geometry().numJoints());
@@ -23,6 +29,36 @@ struct EstimatorNode::Impl {
     js.velocity().reserve(kin::kMaxJoints);
     js.torque().reserve(kin::kMaxJoints);
     js.drive_state().reserve(kin::kMaxJoints);
+  }
+
+  dds::EndpointCallbacks wakeOnData() {
+    dds::EndpointCallbacks c;
+    c.wakeup = &wake;
+    return c;
+  }
+
+  // One cycle per joint_state taken; returns when none is pending.
+  void drain() {
+    while (js_reader.take(js)) {
+      const JointSample sample{js.stamp().cycle(),
+                               std::span<const int>(js.joint().data(), js.joint().size()),
+                               std::span<const double>(js.position().data(), js.position().size())};
+      switch (core.update(sample)) {
+        case EstimatorStatus::kRejected:
+          js_reader.countRejected();
+          log.push(Level::kWarn, "joint_state rejected", js.stamp().cycle());
+          continue;
+        case EstimatorStatus::kColdStartFailed:
+          log.push(Level::kError, "no FK solution on the configured branch", core.lastCycle());
+          break;
+        case EstimatorStatus::kUpdateFailed:
+          log.push(Level::kWarn, "FK update failed; estimate kept", core.lastCycle());
+          break;
+        case EstimatorStatus::kOk:
+          break;
+      }
+      publish();
+    }
   }
 
   void publish() {
@@ -46,6 +82,7 @@ struct EstimatorNode::Impl {
   }
 
   EstimatorCore core;
+  dds::Wakeup wake;  // before the reader that posts to it, so it outlives it
   dds::Participant participant;
   dds::Reader<msg::JointState> js_reader;
   dds::Writer<msg::EndEffectorState> ee_writer;
@@ -63,27 +100,9 @@ EstimatorNode::~EstimatorNode() = default;
 int EstimatorNode::run(const std::atomic<bool>& stop) {
   Impl& s = *impl_;
   while (!stop.load()) {
-    if (!s.js_reader.wait(std::chrono::milliseconds(100))) continue;
-    while (s.js_reader.take(s.js)) {
-      const JointSample sample{
-          s.js.stamp().cycle(), std::span<const int>(s.js.joint().data(), s.js.joint().size()),
-          std::span<const double>(s.js.position().data(), s.js.position().size())};
-      switch (s.core.update(sample)) {
-        case EstimatorStatus::kRejected:
-          s.js_reader.countRejected();
-          s.log.push(Level::kWarn, "joint_state rejected", s.js.stamp().cycle());
-          continue;
-        case EstimatorStatus::kColdStartFailed:
-          s.log.push(Level::kError, "no FK solution on the configured branch", s.core.lastCycle());
-          break;
-        case EstimatorStatus::kUpdateFailed:
-          s.log.push(Level::kWarn, "FK update failed; estimate kept", s.core.lastCycle());
-          break;
-        case EstimatorStatus::kOk:
-          break;
-      }
-      s.publish();
-    }
+    const std::uint32_t seen = s.wake.epoch();  // before the drain: a later sample moves it
+    s.drain();
+    s.wake.waitFor(seen, kIdleSlice);  // wakes on the next joint_state (or to check `stop`)
   }
   return 0;
 }

@@ -12,6 +12,7 @@
 
 #include "pkm/dds/endpoint.hpp"
 #include "pkm/dds/participant.hpp"
+#include "pkm/dds/wakeup.hpp"
 
 namespace pkm::dds {
 namespace {
@@ -60,6 +61,85 @@ TEST(DdsLayer, JointStateRoundTripOnTheLockstepProfile) {
   EXPECT_EQ(writer.status().samples.load(), 1u);
   EXPECT_EQ(reader.status().samples.load(), 1u);
   EXPECT_EQ(reader.status().matched.load(), 1);
+}
+
+// The event-driven cycle's wake-up: a post before the wait is not lost (the owner reads the
+// epoch before it drains, so a sample that lands after the drain returns the wait at once),
+// and without a post the wait runs to its timeout.
+TEST(Wakeup, APostBeforeTheWaitIsNotLostAndNoPostTimesOut) {
+  Wakeup w;
+  const std::uint32_t seen = w.epoch();
+  w.notify();
+  EXPECT_TRUE(w.waitFor(seen, 0ns));
+  EXPECT_TRUE(w.waitFor(seen, 10s));  // returns at once: the epoch moved
+  const std::uint32_t now = w.epoch();
+  EXPECT_EQ(now, seen + 1);
+  const auto t0 = std::chrono::steady_clock::now();
+  EXPECT_FALSE(w.waitFor(now, 20ms));
+  EXPECT_GE(std::chrono::steady_clock::now() - t0, 20ms);
+}
+
+// Two threads hand a token back and forth through two wake-ups, each posting while the other
+// may be anywhere between reading the epoch and sleeping: a lost wake-up would end a round on
+// its 5 s timeout.
+TEST(Wakeup, PingPongBetweenTwoThreadsLosesNoWakeUp) {
+  constexpr int kRounds = 5000;
+  Wakeup ping, pong;
+  int answered = 0;
+  std::thread peer([&] {
+    std::uint32_t seen = 0;
+    for (int i = 0; i < kRounds; ++i) {
+      if (!ping.waitFor(seen, 5s)) return;
+      seen = ping.epoch();
+      ++answered;  // read by the main thread after the join
+      pong.notify();
+    }
+  });
+  int rounds = 0;
+  for (int i = 0; i < kRounds; ++i) {
+    const std::uint32_t seen = pong.epoch();
+    ping.notify();
+    if (!pong.waitFor(seen, 5s)) break;
+    ++rounds;
+  }
+  peer.join();
+  EXPECT_EQ(rounds, kRounds);
+  EXPECT_EQ(answered, kRounds);
+}
+
+// A reader made with a wake-up posts it when samples arrive (its data callback does nothing
+// else: the samples wait for the owner's take); one without is not announced.
+TEST(DdsLayer, AReaderWithAWakeupPostsItWhenSamplesArrive) {
+  Participant p(options());
+  Wakeup wake;
+  EndpointCallbacks cb;
+  cb.wakeup = &wake;
+  Reader<msg::JointState> reader(p, kJointStateTopic, "joint_state_lockstep_reader", cb);
+  Writer<msg::JointState> writer(p, kJointStateTopic, "joint_state_lockstep_writer");
+  ASSERT_TRUE(writer.waitForReaders(1, 2000ms));
+  msg::JointState js;
+  std::uint32_t seen = wake.epoch();
+  for (std::uint64_t k = 1; k <= 3; ++k) {
+    js.stamp().cycle(k);
+    ASSERT_TRUE(writer.write(js));
+  }
+  // The owner takes only after the posts: the callback returned without anyone taking.
+  std::uint64_t last = 0;
+  int taken = 0;
+  for (int i = 0; i < 50 && taken < 3; ++i) {
+    ASSERT_TRUE(wake.waitFor(seen, 2s)) << "no wake-up for a sample";
+    seen = wake.epoch();
+    msg::JointState got;
+    while (reader.take(got)) {
+      EXPECT_GT(got.stamp().cycle(), last);
+      last = got.stamp().cycle();
+      ++taken;
+    }
+  }
+  EXPECT_EQ(taken, 3);
+  EXPECT_GE(wake.epoch(), 1u);
+  // No sample, no post.
+  EXPECT_FALSE(wake.waitFor(wake.epoch(), 50ms));
 }
 
 // The participant profile comes from the options, else $PKM_DDS_PARTICIPANT, else

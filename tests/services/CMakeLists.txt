@@ -29,6 +29,7 @@ add_executable(test_service_cores_allocation test_service_cores_allocation.cpp)
 target_include_directories(test_service_cores_allocation PRIVATE ${PROJECT_SOURCE_DIR}/tests/common)
 target_link_libraries(test_service_cores_allocation PRIVATE pkm_allocation_guard
                                                             pkm::service_cores pkm::control_config
+                                                            pkm::dds
                                                             GTest::gtest_main pkm_warnings)
 target_compile_definitions(test_service_cores_allocation PRIVATE
                            PKM_RIG_CONFIG="${PROJECT_SOURCE_DIR}/deploy/config/hkust-rig.yaml")

@@ -1,14 +1,19 @@
 // Every service core's cycle does not allocate (allocation_guard.hpp, as the control step's
 // test): the estimator's update, the controller's cycle (each kind, with a trajectory running
 // and the actuation switching between the full and the degraded set) and the supervisor's
-// handling of estimates, drive faults and peer liveness, in the steady modes. The events
+// handling of estimates, drive faults and peer liveness, in the steady modes; and the wake-up
+// the estimator's and the controller's event-driven loop waits on between cycles (its post,
+// from the Fast DDS thread, and its wait, on the node's thread). The events
 // (mode changes, trajectory requests, a plan's start) may allocate and are done before the
 // counting scopes.
 
 #include <gtest/gtest.h>
 
+#include <atomic>
+#include <chrono>
 #include <cmath>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "allocation_guard.hpp"
@@ -16,6 +21,7 @@
 #include "core_fixtures.hpp"
 #include "estimator_core.hpp"
 #include "pkm/control/controller_config_loader.hpp"
+#include "pkm/dds/wakeup.hpp"
 #include "supervisor_core.hpp"
 
 namespace pkm::svc {
@@ -142,6 +148,35 @@ TEST(ServiceCoresAllocation, SupervisorCyclesDoNotAllocateInTheSteadyModes) {
     EXPECT_EQ(counter.count(), 0) << "HOLD";
   }
   EXPECT_EQ(core.mode(), Mode::kHold);
+}
+
+// The nodes' loop around the cores: read the epoch, (drain), wait. The post comes from another
+// thread, as from the Fast DDS thread (the counter counts every thread's allocations).
+TEST(ServiceCoresAllocation, TheNodesWakeUpDoesNotAllocate) {
+  dds::Wakeup wake;
+  std::atomic<bool> done{false};
+  int woken = 0, timed_out = 0;
+  {
+    test::AllocationCounter counter;
+    std::uint32_t seen = wake.epoch();
+    wake.notify();
+    woken += wake.waitFor(seen, std::chrono::seconds(5));
+    seen = wake.epoch();
+    timed_out += !wake.waitFor(seen, std::chrono::milliseconds(1));
+    EXPECT_EQ(counter.count(), 0);
+  }
+  std::thread poster([&] {
+    while (!done.load()) wake.notify();
+  });
+  {
+    test::AllocationCounter counter;
+    for (int k = 0; k < 1000; ++k) woken += wake.waitFor(wake.epoch(), std::chrono::seconds(5));
+    EXPECT_EQ(counter.count(), 0);
+  }
+  done = true;
+  poster.join();
+  EXPECT_EQ(woken, 1001);
+  EXPECT_EQ(timed_out, 1);
 }
 
 }  // namespace

@@ -13,6 +13,7 @@
 #include <fastdds/dds/subscriber/Subscriber.hpp>
 #include <fastdds/dds/topic/Topic.hpp>
 
+#include "pkm/dds/wakeup.hpp"
 #include "type_registry.hpp"
 
 namespace pkm::dds {
@@ -62,6 +63,11 @@ class ReaderListener : public DataReaderListener {
     s_.alive_peers = info.alive_count;
     if (cb_.on_liveliness_changed)
       cb_.on_liveliness_changed(info.alive_count, info.not_alive_count);
+  }
+  // Called by Fast DDS with the reader's lock held: only the lock-free post, so no lock order
+  // with the owning thread exists (it takes samples holding no lock of ours).
+  void on_data_available(DataReader*) override {
+    if (cb_.wakeup != nullptr) cb_.wakeup->notify();
   }
 
  private:
@@ -145,8 +151,13 @@ ReaderBase::ReaderBase(Participant& p, const std::string& topic, const std::stri
   p.requireReaderProfile(profile);
   Topic* t = p.topic(topic, makeTypeSupport(type, p.ros2Names()));
   impl_->subscriber = p.subscriber();
+  // data_available only for a reader that wakes its owner: the others are polled, and their
+  // samples then stay unannounced (Fast DDS calls no listener for them).
+  const StatusMask mask = impl_->callbacks.wakeup != nullptr
+                              ? listenerMask() << StatusMask::data_available()
+                              : listenerMask();
   impl_->reader =
-      p.subscriber()->create_datareader_with_profile(t, profile, &impl_->listener, listenerMask());
+      p.subscriber()->create_datareader_with_profile(t, profile, &impl_->listener, mask);
   if (impl_->reader == nullptr) {
     throw DdsError("cannot create a reader on " + topic + " with profile '" + profile + "'" +
                    deniedBy(p, "subscribe", topic));

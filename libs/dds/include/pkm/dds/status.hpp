@@ -9,6 +9,8 @@
 
 namespace pkm::dds {
 
+class Wakeup;
+
 struct EndpointStatus {
   std::atomic<std::uint64_t> deadline_missed{0};  ///< offered (writer) or requested (reader)
   std::atomic<std::uint64_t> liveliness_changes{0};
@@ -42,6 +44,10 @@ struct EndpointCallbacks {
   std::function<void()> on_deadline_missed;
   std::function<void(int alive, int not_alive)> on_liveliness_changed;
   std::function<void(int matched)> on_matched;
+  /// Readers: posted (Wakeup::notify, lock-free) when samples arrive, for the one thread that
+  /// takes them (the event-driven cycle). Must outlive the reader. Nothing else runs on the
+  /// Fast DDS thread for data: it never takes a node's lock nor runs its cycle.
+  Wakeup* wakeup = nullptr;
 };
 
 }  // namespace pkm::dds
