@@ -2,14 +2,16 @@
 // not a pass/fail test):
 //  1. raw Fast DDS ping-pong between two processes (best effort, keep-last 1): the round
 //     trip of a JointState answered by a DriveCommand, on the same profiles as the stack;
-//  2. the stack's loop latency in real-time mode at 1 kHz: joint_state k published ->
+//  2. the stack's loop latency in real-time mode at 1 kHz (or --period): joint_state k published ->
 //     drive_command k received at the gateway (the gateway's own histogram), late cycles;
 //  3. lock-step throughput of the whole stack in simulated cycles per second;
-// and, beside 1-2, how late this machine wakes a 1 kHz absolute-deadline sleep (the floor of
-// the late-cycle rate: a gateway that wakes 500 us late leaves the loop 500 us).
-// Each runs twice: with normal scheduling, and with the cyclic processes at SCHED_FIFO (the
-// rig's configuration, `--rt-priority`; the ping-pong then runs at the same priority).
-// Usage: bench_stack [--seconds S] [--pings N] [--rt-priority P] [--only loop|lockstep]
+// and, beside 1-2, how late this machine wakes an absolute-deadline sleep at the period (the floor
+// of the late-cycle rate: a gateway that wakes 500 us late leaves the loop 500 us). Each runs
+// twice: with normal scheduling, and with the cyclic processes at SCHED_FIFO (the rig's
+// configuration, `--rt-priority`; the ping-pong then runs at the same priority). Usage: bench_stack
+// [--seconds S] [--pings N] [--rt-priority P] [--only loop|lockstep]
+//                    [--period S]   (the stack's control period, gateway and controller,
+//                    in s: 0.0005 for 2 kHz; the platform floor is then measured at it)
 //                    [--dds-participant PROFILE]   (every part; $PKM_DDS_PARTICIPANT too)
 //                    [--discovery-server IP:PORT[;IP:PORT]]   (every participant of every
 //                    part discovers through that running `fastdds discovery`;
@@ -26,9 +28,13 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <fstream>
+#include <regex>
+#include <sstream>
 #include <string>
 #include <thread>
 #include <vector>
@@ -147,20 +153,46 @@ namespace {
 using namespace pkm;
 using namespace std::chrono_literals;
 
-// The platform's own floor for late cycles: how late a 1 kHz absolute-deadline sleep wakes up
-// (at the scheduling in force), the same clock_nanosleep the gateway's real-time loop uses.
+// The rig configuration with the control period of the gateway (a `gateway:` section of its
+// own, which the rig file does not have) and of the controller set to `period`, in a file of
+// this run; "" (and a message) if the rig file is not the shape this expects.
+std::string configWithPeriod(double period) {
+  std::ifstream in(PKM_RIG_CONFIG);
+  std::stringstream text;
+  text << in.rdbuf();
+  std::string yaml = text.str();
+  const std::regex gateway_section("^gateway:", std::regex::multiline);
+  const std::regex controller_period("^(controller:\\n  period:) *[0-9.eE+-]+",
+                                     std::regex::multiline);
+  if (std::regex_search(yaml, gateway_section) || !std::regex_search(yaml, controller_period)) {
+    std::fprintf(stderr, "bench_stack: %s: no 'controller:' period or a 'gateway:' section\n",
+                 PKM_RIG_CONFIG);
+    return "";
+  }
+  char value[32];
+  std::snprintf(value, sizeof value, "%.9g", period);
+  yaml = std::regex_replace(yaml, controller_period, std::string("$1 ") + value);
+  yaml += std::string("\ngateway:\n  period: ") + value + "\n";
+  const std::string path = "/tmp/bench_stack_" + std::to_string(getpid()) + ".yaml";
+  std::ofstream(path) << yaml;
+  return path;
+}
+
+// The platform's own floor for late cycles: how late an absolute-deadline sleep at the stack's
+// period wakes up (at the scheduling in force), the same clock_nanosleep the gateway's
+// real-time loop uses; over half a period late counts (500 us at 1 kHz).
 struct Jitter {
   Percentiles p;
-  double over_500us_pct = 0;
+  double over_half_period_pct = 0;
 };
-Jitter wakeUpLateness(double seconds) {
+Jitter wakeUpLateness(double seconds, long long period_ns) {
   timespec t{};
   clock_gettime(CLOCK_MONOTONIC, &t);
   std::vector<double> late;
-  const int n = static_cast<int>(seconds * 1000.0);
+  const int n = static_cast<int>(seconds * 1e9 / static_cast<double>(period_ns));
   late.reserve(static_cast<std::size_t>(n));
   for (int i = 0; i < n; ++i) {
-    t.tv_nsec += 1'000'000;
+    t.tv_nsec += period_ns;
     if (t.tv_nsec >= 1'000'000'000) {
       t.tv_nsec -= 1'000'000'000;
       ++t.tv_sec;
@@ -173,10 +205,11 @@ Jitter wakeUpLateness(double seconds) {
         1e3);
   }
   Jitter j;
-  j.over_500us_pct = 100.0 *
-                     static_cast<double>(std::count_if(late.begin(), late.end(),
-                                                       [](double x) { return x > 500.0; })) /
-                     static_cast<double>(late.size());
+  const double half_us = static_cast<double>(period_ns) / 2e3;
+  j.over_half_period_pct = 100.0 *
+                           static_cast<double>(std::count_if(
+                               late.begin(), late.end(), [&](double x) { return x > half_us; })) /
+                           static_cast<double>(late.size());
   j.p = percentiles(std::move(late));
   return j;
 }
@@ -190,9 +223,9 @@ struct LoopFigures {
 // The stack in real-time mode for `seconds` of the demo circle. The latency percentiles are the
 // gateway's histogram since it started (a second or so of start-up included); late cycles are
 // counted over the measured window only.
-LoopFigures runLoop(double seconds, int rt_priority) {
+LoopFigures runLoop(const std::string& config, double seconds, int rt_priority) {
   LoopFigures f;
-  test::Stack stack(PKM_RIG_CONFIG, /*lockstep=*/false);
+  test::Stack stack(config, /*lockstep=*/false);
   if (rt_priority > 0) {
     stack.setCommonArgs({"--rt-priority", std::to_string(rt_priority)});
   }
@@ -228,8 +261,8 @@ LoopFigures runLoop(double seconds, int rt_priority) {
   return f;
 }
 
-double runLockstep(double seconds, int rt_priority) {
-  test::Stack stack(PKM_RIG_CONFIG, /*lockstep=*/true);
+double runLockstep(const std::string& config, double seconds, int rt_priority) {
+  test::Stack stack(config, /*lockstep=*/true);
   if (rt_priority > 0) {
     stack.setCommonArgs({"--rt-priority", std::to_string(rt_priority)});
   }
@@ -252,17 +285,20 @@ double runLockstep(double seconds, int rt_priority) {
 
 constexpr const char* kUsage =
     "usage: bench_stack [--seconds S] [--pings N] [--rt-priority P] [--only loop|lockstep]\n"
+    "                   [--period S]\n"
     "                   [--dds-participant PROFILE] [--discovery-server IP:PORT[;IP:PORT]]\n"
     "                   [--security DIR]\n"
     "                   [--dds-statistics] [--ros2-names]\n"
     "Whole-stack benchmarks (starts the real service processes; about three minutes with the\n"
-    "defaults): raw Fast DDS ping-pong, the stack's loop latency at 1 kHz in real-time mode,\n"
-    "the machine's wake-up lateness, each with normal scheduling and with SCHED_FIFO; then\n"
-    "lock-step throughput.\n\n"
+    "defaults): raw Fast DDS ping-pong, the stack's loop latency at its period (1 kHz unless\n"
+    "--period) in real-time mode, the machine's wake-up lateness at that period, each with\n"
+    "normal scheduling and with SCHED_FIFO; then lock-step throughput.\n\n"
     "  --seconds S            of the demo circle per loop-latency run (default 60)\n"
     "  --pings N              round trips per ping-pong run (default 5000)\n"
     "  --rt-priority P        SCHED_FIFO priority of the second runs, 1..99 (default 80)\n"
     "  --only loop|lockstep   one part only\n"
+    "  --period S             the stack's control period in s, gateway and controller\n"
+    "                         (default the rig configuration's, 0.001: 1 kHz; 0.0005: 2 kHz)\n"
     "  --dds-participant P    participant profile for every part (default\n"
     "                         $PKM_DDS_PARTICIPANT)\n"
     "  --discovery-server L   IP:PORT[;IP:PORT]: every part discovers through that running\n"
@@ -289,6 +325,7 @@ int main(int argc, char** argv) {
   if (argc >= 4 && std::strcmp(argv[1], "--pong") == 0)
     return pong(std::atoi(argv[2]), std::atoi(argv[3]));
   double seconds = 60.0;
+  double period = 0.0;  // 0: the rig configuration's
   int pings = 5000;
   int rt = 80;
   std::string only;  // "loop" or "lockstep": one part only
@@ -309,8 +346,8 @@ int main(int argc, char** argv) {
       setenv(arg == "--dds-statistics" ? "PKM_DDS_STATISTICS" : "PKM_ROS2_NAMES", "1", 1);
       continue;
     }
-    const bool known = arg == "--seconds" || arg == "--pings" || arg == "--rt-priority" ||
-                       arg == "--only" || arg == "--dds-participant" ||
+    const bool known = arg == "--seconds" || arg == "--period" || arg == "--pings" ||
+                       arg == "--rt-priority" || arg == "--only" || arg == "--dds-participant" ||
                        arg == "--discovery-server" || arg == "--security";
     if (!known) return usageError("unknown option '" + arg + "'");
     if (i + 1 >= argc) return usageError("option " + arg + " needs a value");
@@ -320,6 +357,10 @@ int main(int argc, char** argv) {
       seconds = std::strtod(v.c_str(), &end);
       if (v.empty() || *end != '\0' || !(seconds > 0.0))
         return usageError("--seconds: '" + v + "' is not a positive number");
+    } else if (arg == "--period") {
+      period = std::strtod(v.c_str(), &end);
+      if (v.empty() || *end != '\0' || !(period >= 1e-4 && period <= 0.1))
+        return usageError("--period: '" + v + "' is not a period 0.0001..0.1 s");
     } else if (arg == "--pings" || arg == "--rt-priority") {
       const long n = std::strtol(v.c_str(), &end, 10);
       const long lo = 1;
@@ -342,6 +383,14 @@ int main(int argc, char** argv) {
   }
   const int base = 150 + static_cast<int>(getpid() % 40);
   bool all_met = true;
+  const std::string config = period > 0.0 ? configWithPeriod(period) : PKM_RIG_CONFIG;
+  if (config.empty()) return 1;
+  const double period_s = period > 0.0 ? period : 1e-3;
+  const long long period_ns = std::llround(period_s * 1e9);
+  char rate[32];
+  std::snprintf(rate, sizeof rate, "%g kHz", 1e-3 / period_s);
+  std::printf("period: %g s (%s)%s\n", period_s, rate,
+              period > 0.0 ? (", configuration " + config).c_str() : "");
   // The harness and every service it starts take the participant profile from the environment.
   if (!profile.empty()) setenv("PKM_DDS_PARTICIPANT", profile.c_str(), 1);
   // The harness and the services take DDS Security from the environment too (the services
@@ -376,11 +425,12 @@ int main(int argc, char** argv) {
       all_met = false;
       break;
     }
-    const Jitter jit = wakeUpLateness(10.0);
-    std::printf("== platform: 1 kHz absolute-deadline sleep, 10 s, %s\n", sched);
+    const Jitter jit = wakeUpLateness(10.0, period_ns);
+    std::printf("== platform: %s absolute-deadline sleep, 10 s, %s\n", rate, sched);
     std::printf(
-        "wake-up lateness us: p50 %.0f  p99 %.0f  p99.9 %.0f  max %.0f; > 500 us: %.3f %%\n",
-        jit.p.p50, jit.p.p99, jit.p.p999, jit.p.max, jit.over_500us_pct);
+        "wake-up lateness us: p50 %.0f  p99 %.0f  p99.9 %.0f  max %.0f; > %.0f us: %.3f %%\n",
+        jit.p.p50, jit.p.p99, jit.p.p999, jit.p.max, static_cast<double>(period_ns) / 2e3,
+        jit.over_half_period_pct);
     double three_hops = 0.0;
     if (secured) {
       std::printf(
@@ -398,9 +448,9 @@ int main(int argc, char** argv) {
       std::printf("three raw one-way hops (p50): %.1f us\n", three_hops);
     }
 
-    std::printf("== stack loop latency, real-time mode, 1 kHz, %.0f s of the demo circle, %s\n",
+    std::printf("== stack loop latency, real-time mode, %s, %.0f s of the demo circle, %s\n", rate,
                 seconds, sched);
-    const LoopFigures f = runLoop(seconds, prio);
+    const LoopFigures f = runLoop(config, seconds, prio);
     if (!f.ok) return 1;
     std::printf("loop latency us: p50 %.0f  p99 %.0f  p99.9 %.0f  max %.0f\n", f.p50, f.p99, f.p999,
                 f.max);
@@ -415,11 +465,26 @@ int main(int argc, char** argv) {
         2 * three_hops, p50_ok ? "met" : "NOT met", p99_ok ? "met" : "NOT met",
         late_ok ? "met" : "NOT met");
     all_met = all_met && (prio == 0 || (p50_ok && p99_ok && late_ok));
+    // Issue 14's targets: at 1 kHz p50 within 1.3x three raw hops, p99.9 below 1 ms, late
+    // cycles at most 1.5x the floor above; at 2 kHz p99 below 400 us, late at most 2x it.
+    const double floor_pct = jit.over_half_period_pct;
+    if (period_ns == 1'000'000) {
+      std::printf(
+          "issue 14 targets: p50 <= 1.3 x three hops (%.0f us): %s; p99.9 < 1000 us: %s; "
+          "late <= 1.5 x floor (%.3f %%): %s\n",
+          1.3 * three_hops, secured || f.p50 <= 1.3 * three_hops ? "met" : "NOT met",
+          f.p999 < 1000.0 ? "met" : "NOT met", 1.5 * floor_pct,
+          f.late_pct <= 1.5 * floor_pct ? "met" : "NOT met");
+    } else if (period_ns == 500'000) {
+      std::printf("issue 14 targets: p99 < 400 us: %s; late <= 2 x floor (%.3f %%): %s\n",
+                  f.p99 < 400.0 ? "met" : "NOT met", 2 * floor_pct,
+                  f.late_pct <= 2 * floor_pct ? "met" : "NOT met");
+    }
   }
 
   if (only == "loop") return 0;
   std::printf("== lock-step throughput, normal scheduling (the launcher's lock-step default)\n");
-  const double ls = runLockstep(10.0, 0);
+  const double ls = runLockstep(config, 10.0, 0);
   std::printf("lock-step: %.0f simulated cycles per second (target >= 3000): %s\n", ls,
               ls >= 3000 ? "met" : "NOT met");
   if (only.empty()) {
