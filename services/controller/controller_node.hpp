@@ -13,7 +13,7 @@
 // threads, only post one dds::Wakeup (an atomic increment and a futex wake: no lock, no
 // cycle, no allocation). run() reads the wake-up's epoch, takes everything pending (the
 // supervisor's states and trajectories, then one cycle per ee_state), then sleeps on the
-// futex until the epoch moves. A callback holds its reader's lock and takes nothing else;
+// futex until the epoch moves. A callback may hold its reader's lock and takes nothing else;
 // run() takes a reader's lock (inside take) while holding nothing: no lock order exists
 // between them, so the stall of the first data-callback design (start() draining a reader
 // under the node mutex a data callback was waiting for) cannot happen.

@@ -10,7 +10,7 @@
 // joint_state reader's data callback, on a Fast DDS thread, only posts a dds::Wakeup (an
 // atomic increment and a futex wake: no lock, no cycle, no allocation). run() reads the
 // wake-up's epoch, takes and handles every pending joint_state (one cycle each), then sleeps
-// on the futex until the epoch moves. The callback holds the reader's lock and takes nothing
+// on the futex until the epoch moves. The callback may hold the reader's lock and takes nothing
 // else; run() takes the reader's lock (inside take) while holding nothing: no lock order
 // exists between them, so the stall of the first data-callback design (start() draining a
 // reader under the node mutex a data callback was waiting for) cannot happen.

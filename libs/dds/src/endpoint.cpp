@@ -64,7 +64,7 @@ class ReaderListener : public DataReaderListener {
     if (cb_.on_liveliness_changed)
       cb_.on_liveliness_changed(info.alive_count, info.not_alive_count);
   }
-  // Called by Fast DDS with the reader's lock held: only the lock-free post, so no lock order
+  // Fast DDS may call this holding the reader's lock: only the lock-free post, so no lock order
   // with the owning thread exists (it takes samples holding no lock of ours).
   void on_data_available(DataReader*) override {
     if (cb_.wakeup != nullptr) cb_.wakeup->notify();
