@@ -326,6 +326,9 @@ int GatewayNode::run(const std::atomic<bool>& stop, long long max_cycles) {
   long long deadline = monotonicNs() + s.period_ns;
   while (!stop.load() && (max_cycles == 0 || static_cast<long long>(s.cycle) < max_cycles)) {
     const bool fresh = s.awaitCommand(stop, deadline);
+    // A stop asked for (SIGINT / SIGTERM): the peers are stopping too (pkm launch signals them
+    // together), so their going is no fault; the drives are disabled below, not latched.
+    if (stop.load()) break;
     s.pollOperator();
     s.pollSupervisor();
     s.advance(fresh);

@@ -43,9 +43,9 @@ extern const char* const kLaunchHelp =
     "service's writers and command readers are matched and the supervisor has published its\n"
     "state, pkm prints the line '[launch] stack up: ...' (wait for it in scripts, or run\n"
     "pkm status --wait-ready).\n\n"
-    "Ctrl-C / SIGTERM / SIGHUP are forwarded to every service (SIGHUP as SIGTERM), in order:\n"
-    "the supervisor, estimator and controller first, then the gateway (it disables the\n"
-    "drives), then the emulator, each once the ones before have exited; services\n"
+    "Ctrl-C / SIGTERM / SIGHUP are forwarded to every service (SIGHUP as SIGTERM), the\n"
+    "emulator last, once the others have exited (the gateway disables the drives on a bus\n"
+    "that is still there); services\n"
     "that have not exited after --grace seconds (default 5; a second Ctrl-C cuts it short) are\n"
     "killed with SIGKILL, and then `fastdds shm clean` removes their shared-memory files.\n"
     "Each service runs in its own process group and gets SIGTERM if pkm itself dies, so\n"
@@ -384,9 +384,13 @@ int runLaunch(const std::vector<std::string>& argv_in) {
     }
   }
   stop = true;
-  // The gateway and the emulator stop last: the gateway disables the drives and stops the
-  // PDOs on a bus that is still there, and no peer sees the gateway (the clock) go first.
-  const int killed = children.shutdown(stop_signal, grace, {"gateway", "emulator"});
+  // Every service at once, then the emulator: the gateway disables the drives and stops the
+  // PDOs on a bus that is still there. At once, because a service that outlives another sees
+  // it go: the gateway, left running after the supervisor, latched "supervisor lost" (an error
+  // line in about 1 clean stop in 5 here); the supervisor, left after the gateway, would ESTOP.
+  // Both stop watching their peers once their own stop is asked for, which with one signal
+  // each, sent together, comes before any peer has gone.
+  const int killed = children.shutdown(stop_signal, grace, {"emulator"});
   if (observer.joinable()) observer.join();
   const bool clean = children.allExitedCleanly() && killed == 0 && !unexpected;
   const bool demo_ok = !demo || demo_rc == 0;

@@ -364,18 +364,17 @@ TEST(DriveStack, LaunchCanSimRunsTheDemoThroughTheCanPath) {
   EXPECT_NE(r.out.find("[launch] demo passed"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("[launch] stopped: every service exited cleanly"), std::string::npos)
       << r.out;
-  // The stop order: the gateway and the emulator last (the emulator after the gateway), so a
-  // clean stop shows no ESTOP and no missing TPDO.
+  // The stop order: the emulator last, after the gateway (which disables the drives on a bus
+  // still there), so a clean stop shows no ESTOP, no missing TPDO and no lost peer.
   const auto stopped = [&](const std::string& name) {
     return r.out.find("[launch] " + name + " stopped (");
   };
   for (const char* name : {"supervisor", "estimator", "controller", "gateway", "emulator"}) {
     EXPECT_NE(stopped(name), std::string::npos) << name << "\n" << r.out;
   }
-  for (const char* name : {"supervisor", "estimator", "controller"}) {
-    EXPECT_LT(stopped(name), stopped("gateway")) << name << "\n" << r.out;
+  for (const char* name : {"supervisor", "estimator", "controller", "gateway"}) {
+    EXPECT_LT(stopped(name), stopped("emulator")) << name << "\n" << r.out;
   }
-  EXPECT_LT(stopped("gateway"), stopped("emulator")) << r.out;
   const std::size_t stop_at = r.out.find("[launch] demo passed");
   for (const char* spurious : {"no TPDO", "ESTOP", "heartbeat lost", "lost (liveliness)",
                                "CAN transport cannot send", "error"}) {

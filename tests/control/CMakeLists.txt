@@ -47,6 +47,7 @@ if(TARGET pkm)
                                                pkm_warnings)
   target_compile_definitions(test_cmd_track PRIVATE
       PKM_RIG_CONFIG="${PROJECT_SOURCE_DIR}/deploy/config/hkust-rig.yaml"
+      PKM_FOUR_CHAIN_CONFIG="${PROJECT_SOURCE_DIR}/deploy/config/four-chain.yaml"
       PKM_EXE="$<TARGET_FILE:pkm>")
   add_dependencies(test_cmd_track pkm)
   gtest_discover_tests(test_cmd_track PROPERTIES LABELS cli)

@@ -71,6 +71,26 @@ TEST(CliTrack, CompareShowsTheDynamicControllerAhead) {
   std::remove(png.c_str());
 }
 
+// The four-chain design variant (deploy/config/four-chain.yaml, two degrees of redundancy):
+// four drives, computed torque at least 5x ahead of kinematic as on the rig, torques within
+// the drives' limits (the distribution over a 2-dimensional null(G)).
+TEST(CliTrack, TheFourChainVariantTracksWithFourDrives) {
+  const auto r = test::runCommand(kPkm + " track --config " + PKM_FOUR_CHAIN_CONFIG +
+                                  " --compare --frequency 1 --duration 3 --seed 1 --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const json j = json::parse(r.out);
+  ASSERT_EQ(j["runs"].size(), 2u);
+  for (const auto& run : j["runs"]) {
+    EXPECT_EQ(run["plant_status"], "ok") << run.dump();
+    ASSERT_EQ(run["peak_torque"].size(), 4u) << run.dump();
+    for (const auto& p : run["peak_torque"]) EXPECT_LE(p.get<double>(), 5.0);
+  }
+  const double kin = j["runs"][0]["rms_error"];
+  const double ct = j["runs"][1]["rms_error"];
+  EXPECT_LE(5.0 * ct, kin) << "kinematic " << kin << " m, computed torque " << ct << " m";
+  EXPECT_LT(ct, 0.5e-3);
+}
+
 TEST(CliTrack, BadInputIsOneClearLine) {
   expectCleanError("--config " + kRig + " --controller fuzzy", 2, "unknown controller 'fuzzy'");
   expectCleanError("--config " + kRig + " --trajectory spiral", 2, "unknown --trajectory");
