@@ -322,6 +322,28 @@ TEST(DriveStack, DriveFaultsDegradeThenStopTheStack) {
   EXPECT_EQ(st.find("operation enabled"), std::string::npos) << st;
 }
 
+// The four-chain design variant (deploy/config/four-chain.yaml, d = 2) through the real
+// processes: pkm launch sim in lock-step with its four actuated joints (every service reads the
+// same file), the demo circle within the demo's bounds and tracked about as `pkm track` tracks
+// it (computed torque: 0.134 mm there; 0.12 mm here).
+TEST(FourChainStack, TheLockstepDemoRunsWithFourDrives) {
+  const std::string out = DriveProcesses::dir() + "/four-chain-demo";
+  const int domain = static_cast<int>(20 + getpid() % 150);
+  const auto r = runCommand(std::string(PKM_EXE) + " launch sim --lockstep --demo --config " +
+                            PKM_FOUR_CHAIN_CONFIG + " --out " + out + " --domain " +
+                            std::to_string(domain) + " --ready-timeout 60");
+  ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
+  EXPECT_NE(r.out.find("[launch] demo passed"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("[launch] stopped: every service exited cleanly"), std::string::npos)
+      << r.out;
+  std::ifstream in(out + "/report.json");
+  const auto report = nlohmann::json::parse(in);
+  EXPECT_TRUE(report["passed"].get<bool>()) << report.dump(2);
+  const double rms = report["tracking"]["rms_error_m"].get<double>();
+  EXPECT_GT(rms, 0.0);
+  EXPECT_LT(rms, 0.5e-3) << report.dump(2);
+}
+
 // A bus that cannot carry the configured cycle: the gateway refuses at start-up, before it
 // opens the bus, with one line giving the computed load (3 drives at 1 kHz: 810 bits per
 // cycle in the worst case, on 500 kbit/s 162 % of a period; 617 Hz would fit).
