@@ -195,9 +195,10 @@ async function main() {
   const recorded = samplesOf(rec, topic);
   const echoed = readEcho(echoFile);
   if (cmd === "equal") {
-    // Replayed through a best-effort writer: a loaded machine may drop a few (seen: 1 of 2361
-    // in CI). Every sample received must be the recorded one of its cycle, in order, and at
-    // least 99 % of them must arrive.
+    // Replayed through a best-effort writer into pkm echo's best-effort reader: a loaded machine
+    // drops a few (seen in CI runs on 2 cores, another test on the other core: 1 of 2361, and
+    // 43 of 2577). Every sample received must be the recorded one of its cycle, in order, and
+    // at least 95 % of them must arrive.
     const byCycle = new Map(recorded.map((s) => [String(s.sample.stamp.cycle), s.sample]));
     let last = -1;
     for (const e of echoed) {
@@ -207,7 +208,7 @@ async function main() {
       last = Number(e.stamp.cycle);
       if (!sameSample(r, e)) fail(`${topic} cycle ${e.stamp.cycle}: ${firstDifference(r, e)}`);
     }
-    if (echoed.length < 0.99 * recorded.length) fail(`${topic}: the file holds ${recorded.length} samples, pkm echo got ${echoed.length}`);
+    if (echoed.length < 0.95 * recorded.length) fail(`${topic}: the file holds ${recorded.length} samples, pkm echo got ${echoed.length}`);
     console.log(`${topic}: pkm echo received ${echoed.length} of the ${recorded.length} recorded samples, each equal to the recorded one`);
     return;
   }
