@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "bench_main.hpp"
+#include "circle_cycles.hpp"
 #include "n_chain_rig.hpp"
 #include "pkm/control/computed_torque_controller.hpp"
 #include "pkm/control/control_step.hpp"
@@ -28,39 +29,10 @@ const model::Mechanism& rig() {
   return m;
 }
 
-ctl::Trajectory demoCircle() {
-  ctl::CircleTrajectory::Params p;
-  p.centre = {0.30, 0.0};
-  p.radius = 0.08;
-  p.frequency = 1.0;
-  p.ramp_time = 0.0;
-  return ctl::CircleTrajectory(p);
-}
-
-// One revolution at 1 kHz: quantised encoder readings and the references.
-struct Cycles {
-  std::vector<kin::ActuatorVector> readings;
-  std::vector<ctl::TrajectorySample> refs;
-};
+using Cycles = bench::CircleCycles;
 
 const Cycles& cycles() {
-  static const Cycles c = [] {
-    Cycles out;
-    const kin::Geometry g = kin::Geometry::fromMechanism(rig());
-    const ctl::Trajectory tr = demoCircle();
-    const double quantum = 2.0 * 3.141592653589793 / 20000.0;
-    for (int k = 0; k < 1000; ++k) {
-      const ctl::TrajectorySample s = tr.sample(k * 1e-3);
-      kin::JointVector q;
-      kin::inverseKinematics(g, s.p + Eigen::Vector2d(2e-4, -1e-4), g.branch, q);
-      kin::ActuatorVector qa;
-      kin::selectActuated(g, q, qa);
-      for (int i = 0; i < qa.size(); ++i) qa(i) = quantum * std::floor(qa(i) / quantum);
-      out.readings.push_back(qa);
-      out.refs.push_back(s);
-    }
-    return out;
-  }();
+  static const Cycles c = bench::circleCycles(rig());
   return c;
 }
 
@@ -94,24 +66,6 @@ model::Mechanism fourChains(double torque_limit) {
   return out;
 }
 
-Cycles cyclesOf(const model::Mechanism& m) {
-  Cycles out;
-  const kin::Geometry g = kin::Geometry::fromMechanism(m);
-  const ctl::Trajectory tr = demoCircle();
-  const double quantum = 2.0 * 3.141592653589793 / 20000.0;
-  for (int k = 0; k < 1000; ++k) {
-    const ctl::TrajectorySample s = tr.sample(k * 1e-3);
-    kin::JointVector q;
-    kin::inverseKinematics(g, s.p + Eigen::Vector2d(2e-4, -1e-4), g.branch, q);
-    kin::ActuatorVector qa;
-    kin::selectActuated(g, q, qa);
-    for (int i = 0; i < qa.size(); ++i) qa(i) = quantum * std::floor(qa(i) / quantum);
-    out.readings.push_back(qa);
-    out.refs.push_back(s);
-  }
-  return out;
-}
-
 void BM_ControlStepRedundant(benchmark::State& state, ctl::ControllerKind kind, bool active) {
   const model::Mechanism m = fourChains(active ? 1.0 : 5.0);
   ctl::ControllerConfig cfg;
@@ -121,7 +75,7 @@ void BM_ControlStepRedundant(benchmark::State& state, ctl::ControllerKind kind, 
     cfg.preload.v << 2.5, -2.5, 2.5, -2.5;
   }
   ctl::ControlStep step(m, kind, cfg);
-  static const Cycles c = cyclesOf(m);
+  static const Cycles c = bench::circleCycles(m);
   step.reset(c.readings[0], c.refs[0].p);
   kin::ActuatorVector tau(4);
   std::size_t k = 0;

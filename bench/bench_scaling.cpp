@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "bench_main.hpp"
+#include "circle_cycles.hpp"
 #include "n_chain_rig.hpp"
 #include "pkm/control/control_step.hpp"
 #include "pkm/control/state_estimator.hpp"
@@ -39,24 +40,9 @@ const Rig& rigOf(int n) {
     for (int k = 2; k <= kin::kMaxChains; ++k) {
       Rig& r = out[static_cast<std::size_t>(k)];
       r.m = test::evenChains(k);
-      const kin::Geometry g = kin::Geometry::fromMechanism(r.m);
-      ctl::CircleTrajectory::Params p;
-      p.centre = {0.30, 0.0};
-      p.radius = 0.08;
-      p.frequency = 1.0;
-      p.ramp_time = 0.0;
-      const ctl::Trajectory tr = ctl::CircleTrajectory(p);
-      const double quantum = 2.0 * 3.141592653589793 / 20000.0;
-      for (int c = 0; c < 1000; ++c) {
-        const ctl::TrajectorySample s = tr.sample(c * 1e-3);
-        kin::JointVector q;
-        kin::inverseKinematics(g, s.p + Eigen::Vector2d(2e-4, -1e-4), g.branch, q);
-        kin::ActuatorVector qa;
-        kin::selectActuated(g, q, qa);
-        for (int i = 0; i < qa.size(); ++i) qa(i) = quantum * std::floor(qa(i) / quantum);
-        r.readings.push_back(qa);
-        r.refs.push_back(s);
-      }
+      bench::CircleCycles c = bench::circleCycles(r.m);
+      r.readings = std::move(c.readings);
+      r.refs = std::move(c.refs);
     }
     return out;
   }();

@@ -69,6 +69,23 @@ kin::ActuatorVector encodersAt(const kin::Geometry& g, const Eigen::Vector2d& X)
   return qa;
 }
 
+// The demo circle with a 50 ms ramp, and the encoder readings of a mechanism that lags it by
+// 5 ms over its first 200 cycles, precomputed (the cycles under test read them).
+Trajectory rampedCircle() {
+  CircleTrajectory::Params cp;
+  cp.centre = {0.30, 0.0};
+  cp.radius = 0.08;
+  cp.frequency = 1.0;
+  cp.ramp_time = 0.05;
+  return CircleTrajectory(cp);
+}
+
+std::vector<kin::ActuatorVector> laggingReadings(const kin::Geometry& g, const Trajectory& tr) {
+  std::vector<kin::ActuatorVector> readings;
+  for (int k = 0; k < 200; ++k) readings.push_back(encodersAt(g, tr.sample((k - 5) * 1e-3).p));
+  return readings;
+}
+
 class ControlStepAllocation : public ::testing::TestWithParam<ControllerKind> {};
 
 TEST_P(ControlStepAllocation, CyclesDoNotAllocate) {
@@ -79,15 +96,8 @@ TEST_P(ControlStepAllocation, CyclesDoNotAllocate) {
   cfg.preload.v << 0.2, -0.1, 0.3;
   cfg.preload.min_torque = 0.1;
   ControlStep step(m, GetParam(), cfg);
-  CircleTrajectory::Params cp;
-  cp.centre = {0.30, 0.0};
-  cp.radius = 0.08;
-  cp.frequency = 1.0;
-  cp.ramp_time = 0.05;
-  const Trajectory tr = CircleTrajectory(cp);
-  // The encoder readings of a mechanism that lags the reference by 5 ms, precomputed.
-  std::vector<kin::ActuatorVector> readings;
-  for (int k = 0; k < 200; ++k) readings.push_back(encodersAt(g, tr.sample((k - 5) * 1e-3).p));
+  const Trajectory tr = rampedCircle();
+  const std::vector<kin::ActuatorVector> readings = laggingReadings(g, tr);
   ASSERT_EQ(step.reset(readings[0], tr.sample(0.0).p), Status::kOk);
   kin::ActuatorVector tau(3);
   TrajectorySample ref;
@@ -140,14 +150,8 @@ TEST_P(HigherRedundancyAllocation, CyclesDoNotAllocate) {
   cfg.preload.v.setLinSpaced(nu, -0.3, 0.4);
   cfg.preload.min_torque = 0.1;
   ControlStep step(m, kind, cfg);
-  CircleTrajectory::Params cp;
-  cp.centre = {0.30, 0.0};
-  cp.radius = 0.08;
-  cp.frequency = 1.0;
-  cp.ramp_time = 0.05;
-  const Trajectory tr = CircleTrajectory(cp);
-  std::vector<kin::ActuatorVector> readings;
-  for (int k = 0; k < 200; ++k) readings.push_back(encodersAt(g, tr.sample((k - 5) * 1e-3).p));
+  const Trajectory tr = rampedCircle();
+  const std::vector<kin::ActuatorVector> readings = laggingReadings(g, tr);
   ASSERT_EQ(step.reset(readings[0], tr.sample(0.0).p), Status::kOk);
   kin::ActuatorVector tau(nu);
   TrajectorySample ref;

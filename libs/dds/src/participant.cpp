@@ -135,6 +135,7 @@ DiscoveryServerSetup applyDiscoveryServers(DomainParticipantQos& qos,
   std::string text = options.discovery_servers;
   if (text.empty()) text = defaultDiscoveryServers(&source);
   if (text.empty()) return setup;
+  setup.source = source;
   const std::vector<DiscoveryServerAddress> servers = parseDiscoveryServers(text, source);
   auto& config = qos.wire_protocol().builtin.discovery_config;
   config.discoveryProtocol = options.discovery_role == DiscoveryRole::kSuperClient
@@ -227,9 +228,7 @@ DiscoveryServerSetup applyDiscovery(DomainParticipantQos& qos, const Participant
   applyPeers(qos, options);
   DiscoveryServerSetup servers = applyDiscoveryServers(qos, options);
   if (!servers.descriptions.empty() && !resolveSecurity(options).dir.empty()) {
-    std::string source = options.discovery_servers.empty() ? "" : "--discovery-server";
-    if (source.empty()) defaultDiscoveryServers(&source);
-    throw DdsError(source +
+    throw DdsError(servers.source +
                    " with DDS Security: Fast DDS 2.9.1 has no secure Discovery Server "
                    "(secured clients of one discover nothing; it came in 2.10): list the hosts "
                    "as unicast peers instead (PKM_DDS_PEERS=IP;IP, deploy/security/README.md)");

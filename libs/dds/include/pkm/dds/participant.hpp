@@ -120,6 +120,7 @@ std::string securityNotice(const ParticipantOptions& options);
 struct DiscoveryServerSetup {
   std::vector<std::string> descriptions;  ///< "server 0 at 169.254.1.2:11811"
   std::vector<std::string> prefixes;      ///< their GUID prefixes, as Fast DDS prints them
+  std::string source;  ///< where the list came from: --discovery-server or the variable's name
 };
 
 /// The default profiles file: $PKM_DDS_PROFILES, else deploy/dds/pkm-profiles.xml of the
