@@ -92,4 +92,9 @@ long long monotonicNs();
 /// and above the sim gateway's 0.2 s lock-step timeout.
 inline constexpr long long kPeerSilenceNs = 300'000'000LL;
 
+/// How long the supervisor may go without a supervisor_state sample before the gateway and
+/// the controller take it as lost whatever Fast DDS's liveliness says (dds::heartbeatAlive):
+/// five of its 10 Hz heartbeats, the topic's deadline in pkm-profiles.xml.
+inline constexpr long long kSupervisorHeartbeatSilenceNs = 500'000'000LL;
+
 }  // namespace pkm::svc

@@ -76,7 +76,8 @@ struct ControllerNode::Impl {
   void pollSupervisor() {
     // Alive by its liveliness or its recent samples (dds::writersAlive), not by the last mode
     // it sent.
-    core.supervisorAlive(dds::writersAlive(sup_reader.status(), kPeerSilenceNs));
+    core.supervisorAlive(
+        dds::heartbeatAlive(sup_reader.status(), kPeerSilenceNs, kSupervisorHeartbeatSilenceNs));
     while (sup_reader.take(sup)) {
       const SupervisorSample s{
           static_cast<Mode>(sup.mode()), sup.accepted_trajectory(),

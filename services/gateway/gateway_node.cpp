@@ -172,7 +172,8 @@ struct GatewayNode::Impl {
   }
 
   void pollSupervisor() {
-    if (gate.onSupervisorAlive(dds::writersAlive(sup_reader.status(), kPeerSilenceNs))) {
+    if (gate.onSupervisorAlive(dds::heartbeatAlive(sup_reader.status(), kPeerSilenceNs,
+                                                  kSupervisorHeartbeatSilenceNs))) {
       reason = gate.reason();
       status_due = true;
       log.push(Level::kError, reason, cycle);

@@ -217,6 +217,28 @@ TEST(DdsLayer, WritersAliveByLivelinessOrBySamplesWithinTheWindow) {
   EXPECT_TRUE(writersAlive(s, now, silence)) << "samples still prove it alive";
 }
 
+// A peer with a heartbeat (heartbeatAlive): its silence beyond the heartbeat bound loses it
+// even while Fast DDS still reports it alive and matched (a kill -9'd supervisor stayed so
+// for the gateway for more than 30 s in one CI run).
+TEST(DdsLayer, AHeartbeatPeerSilentBeyondItsBoundIsLostWhateverLivelinessSays) {
+  const long long ms = 1'000'000, now = 10'000 * ms, silence = 300 * ms, beat = 500 * ms;
+  EndpointStatus s;
+  EXPECT_FALSE(heartbeatAlive(s, now, silence, beat)) << "nothing heard yet";
+  s.alive_peers = 1;
+  s.matched = 1;
+  EXPECT_TRUE(heartbeatAlive(s, now, silence, beat)) << "alive and matched, no sample yet";
+  s.last_sample_ns = now - 499 * ms;
+  EXPECT_TRUE(heartbeatAlive(s, now, silence, beat)) << "alive, last heartbeat within bound";
+  s.last_sample_ns = now - 500 * ms;
+  EXPECT_FALSE(heartbeatAlive(s, now, silence, beat)) << "alive and matched, but silent";
+  EXPECT_TRUE(writersAlive(s, now, silence)) << "what liveliness alone would have said";
+  s.alive_peers = 0;
+  s.last_sample_ns = now - 100 * ms;
+  EXPECT_TRUE(heartbeatAlive(s, now, silence, beat)) << "heartbeats coming, liveliness not";
+  s.last_sample_ns = now - 400 * ms;
+  EXPECT_FALSE(heartbeatAlive(s, now, silence, beat)) << "the writersAlive window still holds";
+}
+
 // Over real DDS: taken samples are stamped on the steady clock, and a writer whose process
 // goes is lost once its liveliness has lapsed and the window since its last sample has passed.
 TEST(DdsLayer, AWriterThatGoesIsLostOnceItsLivelinessAndTheWindowHaveLapsed) {

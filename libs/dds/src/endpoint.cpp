@@ -214,4 +214,16 @@ bool writersAlive(const EndpointStatus& s, long long max_silence_ns) {
   return writersAlive(s, steadyNowNs(), max_silence_ns);
 }
 
+bool heartbeatAlive(const EndpointStatus& s, long long now_ns, long long max_silence_ns,
+                    long long max_heartbeat_silence_ns) {
+  const long long last = s.last_sample_ns.load();
+  if (last != 0 && now_ns - last >= max_heartbeat_silence_ns) return false;
+  return writersAlive(s, now_ns, max_silence_ns);
+}
+
+bool heartbeatAlive(const EndpointStatus& s, long long max_silence_ns,
+                    long long max_heartbeat_silence_ns) {
+  return heartbeatAlive(s, steadyNowNs(), max_silence_ns, max_heartbeat_silence_ns);
+}
+
 }  // namespace pkm::dds

@@ -37,6 +37,15 @@ struct EndpointStatus {
 bool writersAlive(const EndpointStatus& s, long long now_ns, long long max_silence_ns);
 /// The same, now.
 bool writersAlive(const EndpointStatus& s, long long max_silence_ns);
+/// For a peer that promises a heartbeat (a sample at least every period, e.g. the
+/// supervisor's 10 Hz supervisor_state): writersAlive, and lost once its newest sample is
+/// max_heartbeat_silence_ns old whatever liveliness and matching say. Seen in CI: a
+/// kill -9'd supervisor stayed alive and matched for the gateway for more than 30 s.
+bool heartbeatAlive(const EndpointStatus& s, long long now_ns, long long max_silence_ns,
+                    long long max_heartbeat_silence_ns);
+/// The same, now.
+bool heartbeatAlive(const EndpointStatus& s, long long max_silence_ns,
+                    long long max_heartbeat_silence_ns);
 /// The steady clock of last_sample_ns, in ns.
 long long steadyNowNs();
 
