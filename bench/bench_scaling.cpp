@@ -97,8 +97,10 @@ void BM_EstimatorN(benchmark::State& state) {
 }
 BENCHMARK(BM_EstimatorN)->ArgName("N")->DenseRange(2, kin::kMaxChains)->Complexity();
 
-// Where the computed-torque step's growth comes from: the dynamics evaluation at one state of
-// the circle (M, C, N, A, (A M^-1 A^T)^-1, P_w, P_T in the 2N ambient coordinates, eq. 7-13).
+// The dense dynamics evaluation at one state of the circle (M, C, N, A, (A M^-1 A^T)^-1, P_w,
+// P_T in the 2N ambient coordinates, eq. 7-13): what made the computed-torque step grow faster
+// than N while it formed P_w (it no longer does: tau_a = G~^T J^T (M Theta_dd + C + N), O(N)).
+// The plant still evaluates it every substep.
 void BM_DynamicsEvaluateN(benchmark::State& state) {
   const Rig& r = rigOf(static_cast<int>(state.range(0)));
   const dyn::InertialModel im = dyn::InertialModel::fromMechanism(r.m);

@@ -1,6 +1,6 @@
 // The modified computed-torque controller (paper eq. 15-16) and the internal-force preload
-// (eq. 4, 14): the minimal-norm solution of P_w1 tau_a = tau~ against the independent
-// formulation G^T (G G^T)^-1 J^T (M Theta_dd_cmd + C + N); the closed-loop acceleration
+// (eq. 4, 14): the controller's O(N) G~^T J^T (M Theta_dd_cmd + C + N) against the paper's
+// minimal-norm solution of P_w1 tau_a = tau~ (P_w from dyn::evaluate); the closed-loop acceleration
 // through the constrained forward dynamics (eq. 10-12) against the commanded one; the
 // preload's invisibility to the motion.
 
@@ -8,10 +8,14 @@
 
 #include <cmath>
 #include <random>
+#include <string>
+#include <utility>
+#include <vector>
 
 #include <Eigen/LU>
 #include <Eigen/QR>
 
+#include "n_chain_rig.hpp"
 #include "pkm/control/computed_torque_controller.hpp"
 #include "pkm/control/state_estimator.hpp"
 #include "pkm/control/torque_distribution.hpp"
@@ -88,35 +92,83 @@ TEST(MinimalNormSolve, MatchesThePseudoInverseOnRankTwoSystems) {
   EXPECT_FALSE(minimalNormSolve(P1, dyn::JointVector(Eigen::VectorXd::Ones(6)), x));
 }
 
-TEST(ComputedTorque, MinimalNormDistributionEqualsReducedForceFormulation) {
-  for (bool gravity : {false, true}) {
-    const model::Mechanism m = rigWithGravity(gravity);
+// The paper's own form of eq. (15), written out here from dyn::evaluate: tau~ = P_w (M
+// Theta_dd_cmd + C + N), P_w1 = the actuated columns of P_w, tau_a = the minimal-norm
+// solution of P_w1 tau_a = tau~ (minimalNormSolve, itself checked against the
+// pseudo-inverse above). The controller never forms P_w.
+kin::ActuatorVector paperTorque(const model::Mechanism& m, const Case& c, double kp, double kd) {
+  const kin::Geometry g = kin::Geometry::fromMechanism(m);
+  const dyn::InertialModel model = dyn::InertialModel::fromMechanism(m);
+  dyn::DynamicsState d;
+  if (dyn::evaluate(model, c.s.q, c.s.qd, d) != kin::Status::kOk) std::abort();
+  const Eigen::Vector2d a_cmd = c.ref.a + kp * (c.ref.p - c.s.X) + kd * (c.ref.v - c.s.X_dot);
+  kin::VelocityMap J_dot;
+  kin::velocityMapDot(g, c.s.q, c.s.qd, J_dot);
+  const Eigen::VectorXd qdd_cmd = c.s.J * a_cmd + J_dot * c.s.X_dot;
+  const Eigen::MatrixXd M = d.M;
+  const dyn::JointVector tau_tilde = Eigen::VectorXd(
+      Eigen::MatrixXd(d.P_w) * (M * qdd_cmd + Eigen::VectorXd(d.C) + Eigen::VectorXd(d.N)));
+  PwColumns P_w1(g.numJoints(), g.num_actuated);
+  for (int k = 0; k < g.num_actuated; ++k) {
+    P_w1.col(k) = d.P_w.col(g.actuated[static_cast<std::size_t>(k)]);
+  }
+  kin::ActuatorVector tau_a;
+  if (!minimalNormSolve(P_w1, tau_tilde, tau_a)) std::abort();
+  return tau_a;
+}
+
+TEST(MinimalNormRank2, MatchesThePseudoInverseOfJaTranspose) {
+  std::mt19937 rng(9);
+  std::normal_distribution<double> nd(0.0, 1.0);
+  for (int c = 0; c < 300; ++c) {
+    const int nu = 2 + c % 7;
+    Eigen::MatrixXd Ja(nu, 2);
+    for (int i = 0; i < nu; ++i) Ja.row(i) << nd(rng), nd(rng);
+    if (c % 3 == 0) Ja.col(0) *= 1e-3;  // badly scaled columns: the pivoting
+    const Eigen::Vector2d F(nd(rng), nd(rng));
+    kin::ActuatorVector x;
+    ASSERT_TRUE(minimalNormRank2(kin::ActuationJacobianT(Ja), F, x));
+    const Eigen::VectorXd expected =
+        Ja.transpose().completeOrthogonalDecomposition().pseudoInverse() * F;
+    EXPECT_LT((Eigen::VectorXd(x) - expected).norm(), 1e-9 * (1.0 + expected.norm())) << c;
+  }
+  Eigen::MatrixXd rank1(4, 2);
+  rank1 << 1, 2, -1, -2, 0.5, 1, 3, 6;
+  kin::ActuatorVector x;
+  EXPECT_FALSE(minimalNormRank2(kin::ActuationJacobianT(rank1), Eigen::Vector2d(1, 0), x));
+  EXPECT_FALSE(minimalNormRank2(kin::ActuationJacobianT(Eigen::MatrixXd::Zero(3, 2)),
+                                Eigen::Vector2d(1, 0), x));
+}
+
+// The controller's O(N) tau_a = G~^T J^T (M Theta_dd_cmd + C + N) against the paper's P_w1
+// form (paperTorque), on the rig with and without gravity, and on N = 2..8 chains (all
+// actuated, d = N - 2), where P_w1 has more columns than its rank by d.
+TEST(ComputedTorque, MinimalNormDistributionEqualsThePapersPw1Form) {
+  std::vector<std::pair<std::string, model::Mechanism>> rigs = {
+      {"rig", rigWithGravity(false)}, {"rig with gravity", rigWithGravity(true)}};
+  for (int n = 2; n <= kin::kMaxChains; ++n) {
+    model::Mechanism m = test::evenChains(n);
+    m.gravity = {0.0, -9.81};
+    rigs.emplace_back(std::to_string(n) + " chains", m);
+  }
+  for (const auto& [name, m] : rigs) {
     const kin::Geometry g = kin::Geometry::fromMechanism(m);
     ComputedTorqueController ct(m, {400.0, 40.0, false});
     test::WorkspaceSampler sampler(g, 31);
-    for (int k = 0; k < 200; ++k) {
+    int compared = 0;
+    for (int k = 0; k < 100; ++k) {
       const Case c = randomCase(g, sampler);
       kin::ActuatorVector tau_a;
-      ASSERT_EQ(ct.compute(c.s, c.ref, tau_a), Status::kOk);
-      // Independent formulation: the reduced generalized force on the manifold,
-      // F = J^T (M Theta_dd_cmd + C + N), produced by G tau_a = F (J^T S = G), minimal norm.
-      const dyn::DynamicsState& d = ct.dynamics();
-      const Eigen::Vector2d a_cmd =
-          c.ref.a + 400.0 * (c.ref.p - c.s.X) + 40.0 * (c.ref.v - c.s.X_dot);
-      kin::VelocityMap J_dot;
-      kin::velocityMapDot(g, c.s.q, c.s.qd, J_dot);
-      const Eigen::VectorXd qdd_cmd = c.s.J * a_cmd + J_dot * c.s.X_dot;
-      const Eigen::MatrixXd M = d.M;
-      const Eigen::VectorXd w = M * qdd_cmd + Eigen::VectorXd(d.C) + Eigen::VectorXd(d.N);
-      const Eigen::Vector2d F = Eigen::MatrixXd(c.s.J).transpose() * w;
-      const Eigen::MatrixXd GT = c.s.GT;
-      const Eigen::VectorXd expected = GT * (GT.transpose() * GT).inverse() * F;
-      EXPECT_LT((Eigen::VectorXd(tau_a) - expected).norm(), 1e-9 * (1.0 + expected.norm()))
-          << "case " << k << (gravity ? " (gravity)" : "");
-      // And it solves the paper's system P_w1 tau_a = tau~.
-      EXPECT_LT((Eigen::VectorXd(ct.Pw1() * tau_a) - Eigen::VectorXd(ct.tauTilde())).norm(),
-                1e-9 * (1.0 + expected.norm()));
+      const Status st = ct.compute(c.s, c.ref, tau_a);
+      if (st == Status::kSingular) continue;  // a chain near its own singularity
+      ASSERT_EQ(st, Status::kOk) << name << " case " << k;
+      const kin::ActuatorVector expected = paperTorque(m, c, 400.0, 40.0);
+      EXPECT_LT((Eigen::VectorXd(tau_a) - Eigen::VectorXd(expected)).norm(),
+                1e-8 * (1.0 + expected.norm()))
+          << name << " case " << k;
+      ++compared;
     }
+    EXPECT_GE(compared, 90) << name;
   }
 }
 

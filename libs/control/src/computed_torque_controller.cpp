@@ -1,5 +1,6 @@
 #include "pkm/control/computed_torque_controller.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
@@ -57,6 +58,31 @@ bool minimalNormSolve(const PwColumns& P, const dyn::JointVector& b, kin::Actuat
   return true;
 }
 
+bool minimalNormRank2(const kin::ActuationJacobianT& Ja, const Eigen::Vector2d& F,
+                      kin::ActuatorVector& x, double rank_tol) noexcept {
+  const Eigen::Index nu = Ja.rows();
+  x.setZero(nu);
+  // Ja P = Q R by Gram-Schmidt with column pivoting (Q nu x 2 orthonormal, R upper 2 x 2).
+  // Ja^T Ja = P R^T R P^T, so x = Ja (Ja^T Ja)^-1 F = Q R^-T P^T F.
+  const double n0 = Ja.col(0).norm();
+  const double n1 = Ja.col(1).norm();
+  const int first = n1 > n0 ? 1 : 0;
+  const int second = 1 - first;
+  const double r11 = std::max(n0, n1);
+  if (!(r11 > 0.0) || !std::isfinite(r11)) return false;
+  kin::ActuatorVector q1 = Ja.col(first) / r11;
+  const double r12 = q1.dot(Ja.col(second));
+  kin::ActuatorVector q2 = Ja.col(second) - r12 * q1;
+  const double r22 = q2.norm();
+  if (!(r22 > rank_tol * r11)) return false;
+  q2 /= r22;
+  // R^T y = P^T F by forward substitution.
+  const double y1 = F(first) / r11;
+  const double y2 = (F(second) - r12 * y1) / r22;
+  x = y1 * q1 + y2 * q2;
+  return true;
+}
+
 ComputedTorqueController::ComputedTorqueController(const model::Mechanism& m,
                                                    const ComputedTorqueGains& gains)
     : model_(dyn::InertialModel::fromMechanism(m)), gains_(gains) {
@@ -85,8 +111,7 @@ void ComputedTorqueController::configure() {
   const int n = g.numJoints();
   qdd_cmd_.setZero(n);
   w_.setZero(n);
-  tau_tilde_.setZero(n);
-  P_w1_.setZero(n, g.num_actuated);
+  J_a_.setZero(g.num_actuated, 2);
   J_dot_.setZero(n, 2);
 }
 
@@ -104,16 +129,17 @@ Status ComputedTorqueController::compute(const EndEffectorState& s, const Trajec
   if (kin::velocityMapDot(g, s.q, s.qd, J_dot_) != kin::Status::kOk) return Status::kSingular;
   qdd_cmd_.noalias() = s.J * a_cmd_;
   qdd_cmd_.noalias() += J_dot_ * s.X_dot;
-  // M, C, N, A, P_w at the estimate (eq. 7-13).
-  if (dyn::evaluate(model_, s.q, s.qd, dyn_) != kin::Status::kOk) return Status::kSingular;
-  // tau~ = P_w (M Theta_dd_cmd + C + N) = M~ J a_cmd + C~ + N~ (+ M~ J_dot phi_dot)  (eq. 15)
-  w_ = dyn_.C + dyn_.N;
-  w_.noalias() += dyn_.M * qdd_cmd_;
-  tau_tilde_.noalias() = dyn_.P_w * w_;
-  // P_w1: the actuated columns of P_w, so that P_w tau = P_w1 tau_a (tau_p = 0).
-  for (int k = 0; k < nu; ++k) P_w1_.col(k) = dyn_.P_w.col(g.actuated[static_cast<std::size_t>(k)]);
-  // Minimal-norm solution of P_w1 tau_a = tau~ (rank n - m = 2).
-  if (!minimalNormSolve(P_w1_, tau_tilde_, tau_a)) {
+  // w = M Theta_dd_cmd + C + N at the estimate (eq. 7, the cut-open chains), O(N).
+  if (!dyn::openChainForce(model_, s.q, s.qd, qdd_cmd_, w_)) return Status::kInvalidInput;
+  // The paper's P_w1 tau_a = tau~ = P_w w (eq. 15) holds exactly when J^T tau = J^T w with
+  // tau = (tau_a, 0): null(P_w) = range(A^T) = null(J^T) (P_w A^T = 0, A J = 0, both of
+  // rank m). J^T tau = J_a^T tau_a, J_a = the actuated rows of J = G^T (eq. 1), so the
+  // solution sets agree and so do their minimal-norm elements:
+  //   tau_a = G^T (G G^T)^-1 J^T w = G~^T F,   F = J^T w  (the reduced force, Lemma 1).
+  // O(N), where forming P_w is O(N^3); checked against the P_w1 form in the tests.
+  F_ = s.J.transpose() * w_;
+  for (int k = 0; k < nu; ++k) J_a_.row(k) = s.J.row(g.actuated[static_cast<std::size_t>(k)]);
+  if (!minimalNormRank2(J_a_, F_, tau_a)) {
     tau_a.setZero(nu);
     return Status::kSingular;
   }

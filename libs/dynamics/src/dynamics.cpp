@@ -45,6 +45,37 @@ ChainConstants chainConstants(const InertialModel& model, int i) {
   return cc;
 }
 
+/// Chain i's 2x2 block of M, and its entries of C and N, at (q, qd) (eq. 7).
+struct ChainTerms {
+  double M_tt, M_pp, M_tp;  ///< M(theta, theta), M(phi, phi), M(theta, phi)
+  double C_t, C_p, N_t, N_p;
+};
+
+ChainTerms chainTerms(const InertialModel& model, int i, const JointVector& q,
+                      const JointVector& qd) {
+  const kin::Geometry& g = model.geometry;
+  const double th = q(g.theta(i));
+  const double ph = q(g.phi(i));
+  const double thd = qd(g.theta(i));
+  const double phd = qd(g.phi(i));
+  const double cd = std::cos(ph - th);
+  const double sd = std::sin(ph - th);
+  const ChainConstants k = chainConstants(model, i);
+  const Eigen::Vector2d& grav = model.gravity;
+  ChainTerms t{};
+  // M: block diagonal per chain (eq. 7), symmetric positive definite (checked at configure).
+  t.M_tt = k.a;
+  t.M_pp = k.b;
+  t.M_tp = k.h * cd;
+  // C = d/dt(dT/dq_d) - dT/dq - M q_dd: the centrifugal terms of the two-link chain.
+  t.C_t = -k.h * sd * phd * phd;
+  t.C_p = k.h * sd * thd * thd;
+  // N = dV/dq with V = -g . sum(m p): d e(a)/da = e_perp(a) = (-sin a, cos a).
+  t.N_t = -k.w_th * (-grav.x() * std::sin(th) + grav.y() * std::cos(th));
+  t.N_p = -k.w_ph * (-grav.x() * std::sin(ph) + grav.y() * std::cos(ph));
+  return t;
+}
+
 }  // namespace
 
 kin::Status evaluate(const InertialModel& model, const JointVector& q, const JointVector& qd,
@@ -59,31 +90,21 @@ kin::Status evaluate(const InertialModel& model, const JointVector& q, const Joi
   s.M_inv.setZero(n, n);
   s.C.resize(n);
   s.N.resize(n);
-  const Eigen::Vector2d& grav = model.gravity;
   for (int i = 0; i < g.num_chains; ++i) {
     const int ti = g.theta(i);
     const int pi = g.phi(i);
-    const double th = q(ti);
-    const double ph = q(pi);
-    const double thd = qd(ti);
-    const double phd = qd(pi);
-    const double cd = std::cos(ph - th);
-    const double sd = std::sin(ph - th);
-    const ChainConstants k = chainConstants(model, i);
-    // M: block diagonal per chain (eq. 7), symmetric positive definite (checked at configure).
-    s.M(ti, ti) = k.a;
-    s.M(pi, pi) = k.b;
-    s.M(ti, pi) = s.M(pi, ti) = k.h * cd;
-    const double det = k.a * k.b - k.h * k.h * cd * cd;
-    s.M_inv(ti, ti) = k.b / det;
-    s.M_inv(pi, pi) = k.a / det;
-    s.M_inv(ti, pi) = s.M_inv(pi, ti) = -k.h * cd / det;
-    // C = d/dt(dT/dq_d) - dT/dq - M q_dd: the centrifugal terms of the two-link chain.
-    s.C(ti) = -k.h * sd * phd * phd;
-    s.C(pi) = k.h * sd * thd * thd;
-    // N = dV/dq with V = -g . sum(m p): d e(a)/da = e_perp(a) = (-sin a, cos a).
-    s.N(ti) = -k.w_th * (-grav.x() * std::sin(th) + grav.y() * std::cos(th));
-    s.N(pi) = -k.w_ph * (-grav.x() * std::sin(ph) + grav.y() * std::cos(ph));
+    const ChainTerms t = chainTerms(model, i, q, qd);
+    s.M(ti, ti) = t.M_tt;
+    s.M(pi, pi) = t.M_pp;
+    s.M(ti, pi) = s.M(pi, ti) = t.M_tp;
+    const double det = t.M_tt * t.M_pp - t.M_tp * t.M_tp;
+    s.M_inv(ti, ti) = t.M_pp / det;
+    s.M_inv(pi, pi) = t.M_tt / det;
+    s.M_inv(ti, pi) = s.M_inv(pi, ti) = -t.M_tp / det;
+    s.C(ti) = t.C_t;
+    s.C(pi) = t.C_p;
+    s.N(ti) = t.N_t;
+    s.N(pi) = t.N_p;
   }
   kin::constraintJacobian(g, q, s.A);             // eq. (9)
   kin::constraintJacobianDot(g, q, qd, s.A_dot);  // d/dt of eq. (9)
@@ -122,6 +143,25 @@ kin::Status evaluate(const InertialModel& model, const JointVector& q, const Joi
   s.P_w.noalias() -= s.A.transpose() * K_Minv;
   if (!(min_pivot2 > kRankTol * max_diag)) return kin::Status::kSingular;
   return kin::Status::kOk;
+}
+
+bool openChainForce(const InertialModel& model, const JointVector& q, const JointVector& qd,
+                    const JointVector& qdd, JointVector& w) {
+  const kin::Geometry& g = model.geometry;
+  const int n = g.numJoints();
+  if (q.size() != n || qd.size() != n || qdd.size() != n || !q.allFinite() || !qd.allFinite() ||
+      !qdd.allFinite()) {
+    return false;
+  }
+  w.resize(n);
+  for (int i = 0; i < g.num_chains; ++i) {
+    const int ti = g.theta(i);
+    const int pi = g.phi(i);
+    const ChainTerms t = chainTerms(model, i, q, qd);
+    w(ti) = t.M_tt * qdd(ti) + t.M_tp * qdd(pi) + t.C_t + t.N_t;
+    w(pi) = t.M_tp * qdd(ti) + t.M_pp * qdd(pi) + t.C_p + t.N_p;
+  }
+  return true;
 }
 
 void multiplier(const DynamicsState& s, const JointVector& qd, const JointVector& tau,

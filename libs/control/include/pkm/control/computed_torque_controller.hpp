@@ -9,8 +9,10 @@
 //           (M~ = P_w M by Lemma 1, C~ = P_w C, N~ = P_w N, eq. 11)
 //   P_w1 tau_a = tau~   (P_w1 = the actuated columns of P_w: P_w tau = P_w1 tau_a, tau_p = 0)
 // P_w1 has rank n - m = 2 < nu: tau_a is its minimal-norm solution (the paper: "minimal norm
-// solution by SVD method or other methods"), here in closed form for the known rank 2
-// (minimalNormSolve below; Eigen's CompleteOrthogonalDecomposition::solve allocates).
+// solution by SVD method or other methods"). The same solution in O(N) (compute(): P_w is
+// never formed): P_w1 tau_a = tau~ holds exactly when G tau_a = F = J^T (M Theta_dd_cmd + C
+// + N), the reduced force of Lemma 1, so tau_a = G~^T F (minimalNormRank2 below).
+// minimalNormSolve keeps the paper's form over P_w1, the reference the tests check against.
 // Then the closed loop obeys M~ J (e_dd + K_d e_dot + K_p e) = 0 (eq. 16).
 //
 // Beyond the paper (off by default): a friction feedforward b theta_a_dot + c sat(theta_a_dot)
@@ -43,6 +45,13 @@ using PwColumns = kin::BoundedMatrix<kin::kMaxJoints, kin::kMaxJoints>;
 bool minimalNormSolve(const PwColumns& P, const dyn::JointVector& b, kin::ActuatorVector& x,
                       double rank_tol = 1e-9) noexcept;
 
+/// The minimal-norm solution x of Ja^T x = F for Ja (nu x 2) of rank 2: x = Ja (Ja^T Ja)^-1 F
+/// (= G~^T F for Ja = G^T), by a Gram-Schmidt QR of Ja's two columns with pivoting. False
+/// when the second pivot is below rank_tol times the first (an actuation singularity). O(nu),
+/// real-time safe.
+bool minimalNormRank2(const kin::ActuationJacobianT& Ja, const Eigen::Vector2d& F,
+                      kin::ActuatorVector& x, double rank_tol = 1e-9) noexcept;
+
 class ComputedTorqueController {
  public:
   /// Configure-time. Friction values are read from the mechanism's drives.
@@ -58,9 +67,10 @@ class ComputedTorqueController {
   /// Introspection of the last compute().
   const Eigen::Vector2d& commandedAcceleration() const { return a_cmd_; }
   const dyn::JointVector& commandedJointAcceleration() const { return qdd_cmd_; }
-  const dyn::JointVector& tauTilde() const { return tau_tilde_; }
-  const PwColumns& Pw1() const { return P_w1_; }
-  const dyn::DynamicsState& dynamics() const { return dyn_; }
+  /// M Theta_dd_cmd + C + N of the last compute (eq. 7 with lambda = 0).
+  const dyn::JointVector& openChainForce() const { return w_; }
+  /// The reduced force F = J^T (M Theta_dd_cmd + C + N) of the last compute (Lemma 1).
+  const Eigen::Vector2d& reducedForce() const { return F_; }
 
  private:
   void configure();
@@ -69,11 +79,11 @@ class ComputedTorqueController {
   ComputedTorqueGains gains_;
   std::array<double, kin::kMaxJoints> viscous_{};  ///< per actuator, N m s/rad
   std::array<double, kin::kMaxJoints> coulomb_{};  ///< per actuator, N m
-  dyn::DynamicsState dyn_;
   kin::VelocityMap J_dot_;
   Eigen::Vector2d a_cmd_ = Eigen::Vector2d::Zero();
-  dyn::JointVector qdd_cmd_, w_, tau_tilde_;
-  PwColumns P_w1_;
+  Eigen::Vector2d F_ = Eigen::Vector2d::Zero();
+  dyn::JointVector qdd_cmd_, w_;
+  kin::ActuationJacobianT J_a_;
 };
 
 }  // namespace pkm::ctl

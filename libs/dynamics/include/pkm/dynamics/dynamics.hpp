@@ -60,6 +60,14 @@ struct DynamicsState {
 kin::Status evaluate(const InertialModel& model, const JointVector& q, const JointVector& qd,
                      DynamicsState& s);
 
+/// The generalized force the cut-open chains need for Theta_dd at (q, qd), with no
+/// constraint force: w = M Theta_dd + C + N (eq. 7 with lambda = 0). M is block diagonal per
+/// chain, so this costs O(N) where evaluate() is O(N^3) (its dense A M^-1 A^T). The same
+/// per-chain terms as evaluate(). Real-time safe; false on a size mismatch or a non-finite
+/// input.
+bool openChainForce(const InertialModel& model, const JointVector& q, const JointVector& qd,
+                    const JointVector& qdd, JointVector& w);
+
 /// lambda = (A M^-1 A^T)^-1 [-A_dot Theta_d + A M^-1 (C + N - tau)]    (eq. 10)
 void multiplier(const DynamicsState& s, const JointVector& qd, const JointVector& tau,
                 ConstraintVector& lambda);
