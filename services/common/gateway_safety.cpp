@@ -45,38 +45,31 @@ void logRejection(EventLog& log, const Rejection& r) {
            static_cast<double>(r.command_cycle), formatRejection);
 }
 
-void writeLastRejection(const CommandGuard& guard, msg::DriveStatus& ds) {
-  const Rejection& r = guard.lastRejection();
-  ds.last_rejection(r.verdict == CommandVerdict::kAccepted ? "" : toString(r.verdict));
-  ds.last_rejected_command_cycle(r.command_cycle);
-  ds.last_rejection_cycle(r.at_cycle);
-}
-
-CommandVerdict CommandGuard::check(const msg::DriveCommand& cmd, std::uint64_t current_cycle,
+CommandVerdict CommandGuard::check(const DriveCommandView& cmd, std::uint64_t current_cycle,
                                    kin::ActuatorVector& tau, bool& clamped) {
   auto reject = [&](CommandVerdict v) {
     ++rejected_;
     ++rejected_by_[static_cast<std::size_t>(v)];
-    last_rejection_ = {v, cmd.stamp().cycle(), current_cycle};
+    last_rejection_ = {v, cmd.stamp.cycle, current_cycle};
     return v;
   };
   const int n = limits_.num_drives;
-  if (static_cast<int>(cmd.torque().size()) != n || static_cast<int>(cmd.joint().size()) != n) {
+  if (static_cast<int>(cmd.torque.size()) != n || static_cast<int>(cmd.joints.size()) != n) {
     return reject(CommandVerdict::kWrongSize);
   }
   for (int k = 0; k < n; ++k) {
-    if (cmd.joint()[static_cast<std::size_t>(k)] != limits_.joint[static_cast<std::size_t>(k)]) {
+    if (cmd.joints[static_cast<std::size_t>(k)] != limits_.joint[static_cast<std::size_t>(k)]) {
       return reject(CommandVerdict::kWrongJoints);
     }
   }
-  const std::uint64_t c = cmd.stamp().cycle();
+  const std::uint64_t c = cmd.stamp.cycle;
   if (c > current_cycle) return reject(CommandVerdict::kFuture);
   if (current_cycle - c >= static_cast<std::uint64_t>(limits_.stale_cycles)) {
     return reject(CommandVerdict::kStale);
   }
   if (has_applied_ && c <= last_applied_cycle_) return reject(CommandVerdict::kRepeated);
   for (int k = 0; k < n; ++k) {
-    const double t = cmd.torque()[static_cast<std::size_t>(k)];
+    const double t = cmd.torque[static_cast<std::size_t>(k)];
     if (!std::isfinite(t)) return reject(CommandVerdict::kNonFinite);
     if (std::fabs(t) > limits_.reject_factor * limits_.torque_limit[static_cast<std::size_t>(k)]) {
       return reject(CommandVerdict::kHostile);
@@ -86,7 +79,7 @@ CommandVerdict CommandGuard::check(const msg::DriveCommand& cmd, std::uint64_t c
   clamped = false;
   for (int k = 0; k < n; ++k) {
     const double lim = limits_.torque_limit[static_cast<std::size_t>(k)];
-    const double t = cmd.torque()[static_cast<std::size_t>(k)];
+    const double t = cmd.torque[static_cast<std::size_t>(k)];
     tau(k) = std::fmax(-lim, std::fmin(lim, t));
     clamped = clamped || tau(k) != t;
   }

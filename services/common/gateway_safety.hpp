@@ -13,10 +13,9 @@
 #include <string>
 #include <string_view>
 
-#include <pkm_msgs.h>
-
 #include "event_log.hpp"
 #include "pkm/kinematics/types.hpp"
+#include "stack_samples.hpp"
 
 namespace pkm::svc {
 
@@ -60,7 +59,7 @@ class CommandGuard {
 
   /// Checks cmd against the current cycle (the newest joint_state published). On kAccepted,
   /// tau receives the clamped torques and `clamped` tells whether any was clamped.
-  CommandVerdict check(const msg::DriveCommand& cmd, std::uint64_t current_cycle,
+  CommandVerdict check(const DriveCommandView& cmd, std::uint64_t current_cycle,
                        kin::ActuatorVector& tau, bool& clamped);
 
   /// Once per cycle: true while the watchdog holds zero torque (no valid command for
@@ -90,9 +89,6 @@ class CommandGuard {
 /// is composed by the logger thread): "cycle 2186: drive_command rejected: stale: command for
 /// cycle 2184 at cycle 2186".
 void logRejection(EventLog& log, const Rejection& r);
-
-/// Copies the guard's last rejection into the drive_status fields (last_rejection, ...).
-void writeLastRejection(const CommandGuard& guard, msg::DriveStatus& ds);
 
 /// Loop latency histogram: 1 us bins up to 20 ms, fixed storage, O(1) insert.
 class LatencyHistogram {

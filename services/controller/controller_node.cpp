@@ -5,9 +5,9 @@
 #include "controller_core.hpp"
 #include "event_log.hpp"
 #include "pkm/control/controller_config_loader.hpp"
+#include "pkm/dds/convert.hpp"
 #include "pkm/dds/endpoint.hpp"
 #include "pkm/dds/wakeup.hpp"
-#include "trajectory_plan.hpp"
 
 namespace pkm::svc {
 
@@ -41,9 +41,7 @@ struct ControllerNode::Impl {
         cmd_writer(participant, dds::kDriveCommandTopic,
                    cyclicProfile("drive_command", "writer", args.lockstep)),
         status_writer(participant, dds::kControllerStatusTopic, "controller_status_writer") {
-    const auto nu = m.actuated.size();
-    cmd.joint().assign(m.actuated.begin(), m.actuated.end());
-    cmd.torque().assign(nu, 0.0);
+    dds::sizeFor(std::span<const int>(m.actuated.data(), m.actuated.size()), cmd);
     ee.theta().reserve(kin::kMaxJoints);
     ee.theta_dot().reserve(kin::kMaxJoints);
     sup.active_joints().reserve(kin::kMaxJoints);
@@ -61,9 +59,7 @@ struct ControllerNode::Impl {
     pollSupervisor();
     pollTrajectories();
     while (ee_reader.take(ee)) {
-      const ControllerEstimate e{ee.valid(), Eigen::Vector2d(ee.x(), ee.y()),
-                                 Eigen::Vector2d(ee.vx(), ee.vy()), ee.stamp().cycle(),
-                                 ee.stamp().time_ns()};
+      const ControllerEstimate e = dds::controllerEstimate(ee);
       if (!core.accept(e)) {
         ee_reader.countRejected();
         continue;  // no command for an unusable estimate: the gateway's watchdog takes over
@@ -79,10 +75,7 @@ struct ControllerNode::Impl {
     core.supervisorAlive(
         dds::heartbeatAlive(sup_reader.status(), kPeerSilenceNs, kSupervisorHeartbeatSilenceNs));
     while (sup_reader.take(sup)) {
-      const SupervisorSample s{
-          static_cast<Mode>(sup.mode()), sup.accepted_trajectory(),
-          std::span<const int>(sup.active_joints().data(), sup.active_joints().size())};
-      switch (core.onSupervisor(s)) {
+      switch (core.onSupervisor(dds::supervisorSample(sup))) {
         case SupervisorUpdate::kRejected:
           sup_reader.countRejected();
           break;
@@ -97,7 +90,8 @@ struct ControllerNode::Impl {
   }
 
   void pollTrajectories() {
-    while (traj_reader.take(request)) core.onTrajectory(toRequest(request));  // event, not cycle
+    while (traj_reader.take(request))
+      core.onTrajectory(dds::trajectoryRequest(request));  // event, not cycle
   }
 
   void cycleOnce(const ControllerEstimate& e) {
@@ -109,23 +103,25 @@ struct ControllerNode::Impl {
     if (c.no_torque) {
       log.push(Level::kWarn, "controller produced no torque", cycle, static_cast<double>(c.status));
     }
-    cmd.stamp(ee.stamp());
-    for (int k = 0; k < tau.size(); ++k) cmd.torque()[static_cast<std::size_t>(k)] = tau(k);
+    const Stamp stamp{e.cycle, e.time_ns};
+    dds::toMsg(stamp, tau, cmd);
     cmd_writer.write(cmd);
-    if (c.publish_status) publishStatus();
+    if (c.publish_status) publishStatus(stamp);
   }
 
-  void publishStatus() {
-    status.stamp(ee.stamp());
-    status.mode(static_cast<msg::Mode>(core.mode()));
-    status.trajectory_id(core.trajectoryId());
-    status.error_x(core.lastError().x());
-    status.error_y(core.lastError().y());
-    status.rms_error(core.rmsError());
-    status.max_error(core.maxError());
-    status.cycles(core.cycles());
-    status.saturated_cycles(core.saturatedCycles());
-    status.rejected_inputs(core.rejectedInputs());
+  void publishStatus(const Stamp& stamp) {
+    ControllerStatusOut out;
+    out.stamp = stamp;
+    out.mode = core.mode();
+    out.trajectory_id = core.trajectoryId();
+    out.error_x = core.lastError().x();
+    out.error_y = core.lastError().y();
+    out.rms_error = core.rmsError();
+    out.max_error = core.maxError();
+    out.cycles = core.cycles();
+    out.saturated_cycles = core.saturatedCycles();
+    out.rejected_inputs = core.rejectedInputs();
+    dds::toMsg(out, status);
     status_writer.write(status);
   }
 

@@ -4,7 +4,7 @@
 // handling by null-space redistribution (libs/control). It obeys the supervisor: it runs only
 // the trajectory the supervisor accepted; HOLD decelerates to and holds the current point;
 // ESTOP (and FAULT, INIT) commands zero torque. In DEGRADED mode it distributes over the
-// remaining drives. The logic is ControllerCore's (services/common/controller_core.hpp,
+// remaining drives. The logic is ControllerCore's (libs/stack/controller_core.hpp,
 // ctl::ControlStep); the node reads the samples, calls the core and writes the command.
 //
 // Threading: the event-driven cycle. One thread, the one in run(), owns all of the node's

@@ -1,6 +1,7 @@
 #include "drive_backend.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <stdexcept>
@@ -157,19 +158,19 @@ class DriveBackend final : public GatewayBackend {
     return network_.report(k).health != canopen::DriveHealth::kOk;
   }
 
-  msg::DriveState driveState(int k, const OperatorGate& gate, bool tripped) const override {
-    if (gate.faulted(k) || faulted(k)) return msg::DRIVE_FAULT;
+  DriveState driveState(int k, const OperatorGate& gate, bool tripped) const override {
+    if (gate.faulted(k) || faulted(k)) return DriveState::kFault;
     switch (network_.report(k).state) {
       case canopen::Cia402State::kOperationEnabled:
-        return tripped ? msg::DRIVE_QUICK_STOP : msg::DRIVE_ENABLED;
+        return tripped ? DriveState::kQuickStop : DriveState::kEnabled;
       case canopen::Cia402State::kQuickStopActive:
-        return msg::DRIVE_QUICK_STOP;
+        return DriveState::kQuickStop;
       case canopen::Cia402State::kFault:
       case canopen::Cia402State::kFaultReactionActive:
-        return msg::DRIVE_FAULT;
+        return DriveState::kFault;
       default:
-        return gate.enabled() && !gate.estop() && tripped ? msg::DRIVE_QUICK_STOP
-                                                          : msg::DRIVE_DISABLED;
+        return gate.enabled() && !gate.estop() && tripped ? DriveState::kQuickStop
+                                                          : DriveState::kDisabled;
     }
   }
 
@@ -179,11 +180,11 @@ class DriveBackend final : public GatewayBackend {
   }
 
   // The faulted drives in words, else the bus state, else why nothing runs.
-  void statusMessage(const OperatorGate& gate, const char* /*reason*/,
-                     msg::DriveStatus& ds) const override {
-    char buf[200];
+  const char* statusMessage(const OperatorGate& gate, const char* /*reason*/) const override {
+    char* buf = message_.data();
+    constexpr std::size_t kSize = sizeof(message_);
     int w = 0;
-    for (int k = 0; k < n_ && w < static_cast<int>(sizeof buf) - 1; ++k) {
+    for (int k = 0; k < n_ && w < static_cast<int>(kSize) - 1; ++k) {
       if (!gate.faulted(k) && !faulted(k)) continue;
       const canopen::DriveReport& r = network_.report(k);
       const canopen::DriveConfig& d = network_.config().drives[static_cast<std::size_t>(k)];
@@ -192,30 +193,30 @@ class DriveBackend final : public GatewayBackend {
       int c = 0;
       if (r.health == canopen::DriveHealth::kFault) {
         c = std::snprintf(
-            buf + w, sizeof buf - static_cast<std::size_t>(w), "%s%s (node %d): %s 0x%04x %s",
+            buf + w, kSize - static_cast<std::size_t>(w), "%s%s (node %d): %s 0x%04x %s",
             w ? "; " : "", d.name.c_str(), d.node_id, what,
             static_cast<unsigned>(r.fault_code & 0xFFFFU),
             canopen::describeEmcy(static_cast<std::uint16_t>(r.fault_code & 0xFFFFU)));
       } else if (r.health == canopen::DriveHealth::kConfigFailed) {
-        c = std::snprintf(buf + w, sizeof buf - static_cast<std::size_t>(w),
+        c = std::snprintf(buf + w, kSize - static_cast<std::size_t>(w),
                           "%s%s (node %d): %s at %04xh: %s", w ? "; " : "", d.name.c_str(),
                           d.node_id, what, static_cast<unsigned>(r.sdo_index),
                           canopen::describeSdoAbort(r.sdo_abort));
       } else {
-        c = std::snprintf(buf + w, sizeof buf - static_cast<std::size_t>(w), "%s%s (node %d): %s",
+        c = std::snprintf(buf + w, kSize - static_cast<std::size_t>(w), "%s%s (node %d): %s",
                           w ? "; " : "", d.name.c_str(), d.node_id, what);
       }
       if (c < 0) break;
-      w = std::min(w + c, static_cast<int>(sizeof buf) - 1);
+      w = std::min(w + c, static_cast<int>(kSize) - 1);
     }
     if (w == 0 && network_.busState() != canopen::BusState::kErrorActive) {
-      w = std::snprintf(buf, sizeof buf, "CAN %s", canopen::toString(network_.busState()));
+      w = std::snprintf(buf, kSize, "CAN %s", canopen::toString(network_.busState()));
     }
     if (w == 0 && (gate.estop() || !gate.enabled())) {
-      w = std::snprintf(buf, sizeof buf, "%s", gate.reason());  // why nothing runs
+      w = std::snprintf(buf, kSize, "%s", gate.reason());  // why nothing runs
     }
-    buf[std::min(w, 127)] = '\0';                  // string<128>
-    ds.message() = static_cast<const char*>(buf);  // fixed_string<128>: no allocation
+    buf[std::min(w, 127)] = '\0';  // drive_status.message is a string<128>
+    return buf;
   }
 
   const char* watchdogReason() const override { return "watchdog: no valid command, quick stop"; }
@@ -268,6 +269,7 @@ class DriveBackend final : public GatewayBackend {
   int n_ = 0;
   long long period_ns_ = 1000000;
   canopen::DriveNetwork network_;
+  mutable std::array<char, 200> message_{};  ///< statusMessage's text
   std::unique_ptr<canopen::CanTransport> port_;
   CanCycleIo::Queue out_;
   CanCycleIo io_{network_, out_};

@@ -3,6 +3,7 @@
 #include "estimator_core.hpp"
 #include "event_log.hpp"
 #include "pkm/control/controller_config_loader.hpp"
+#include "pkm/dds/convert.hpp"
 #include "pkm/dds/endpoint.hpp"
 #include "pkm/dds/wakeup.hpp"
 
@@ -21,9 +22,7 @@ struct EstimatorNode::Impl {
                   cyclicProfile("joint_state", "reader", args.lockstep), wakeOnData()),
         ee_writer(participant, dds::kEeStateTopic,
                   cyclicProfile("ee_state", "writer", args.lockstep)) {
-    const auto n = static_cast<std::size_t>(core.geometry().numJoints());
-    ee.theta().resize(n);
-    ee.theta_dot().resize(n);
+    dds::sizeFor(core.geometry().numJoints(), ee);
     js.joint().reserve(kin::kMaxJoints);
     js.position().reserve(kin::kMaxJoints);
     js.velocity().reserve(kin::kMaxJoints);
@@ -40,10 +39,7 @@ struct EstimatorNode::Impl {
   // One cycle per joint_state taken; returns when none is pending.
   void drain() {
     while (js_reader.take(js)) {
-      const JointSample sample{js.stamp().cycle(),
-                               std::span<const int>(js.joint().data(), js.joint().size()),
-                               std::span<const double>(js.position().data(), js.position().size())};
-      switch (core.update(sample)) {
+      switch (core.update(dds::jointSample(js))) {
         case EstimatorStatus::kRejected:
           js_reader.countRejected();
           log.push(Level::kWarn, "joint_state rejected", js.stamp().cycle());
@@ -62,22 +58,7 @@ struct EstimatorNode::Impl {
   }
 
   void publish() {
-    const Estimate& e = core.estimate();
-    const ctl::EndEffectorState& s = *e.state;
-    ee.stamp(js.stamp());
-    ee.valid(e.valid);
-    ee.x(s.X.x());
-    ee.y(s.X.y());
-    ee.vx(s.X_dot.x());
-    ee.vy(s.X_dot.y());
-    for (int j = 0; j < core.geometry().numJoints(); ++j) {
-      ee.theta()[static_cast<std::size_t>(j)] = e.valid ? s.q(j) : 0.0;
-      ee.theta_dot()[static_cast<std::size_t>(j)] = e.valid ? s.qd(j) : 0.0;
-    }
-    ee.residual(s.fk_residual);
-    ee.sigma_min(e.sigma_min);
-    ee.condition(e.condition);
-    ee.rejected_inputs(core.rejectedInputs());
+    dds::toMsg(dds::toStamp(js.stamp()), core.estimate(), core.rejectedInputs(), ee);
     ee_writer.write(ee);
   }
 

@@ -2,7 +2,7 @@
 // pkm-estimator: joint_state -> ee_state. Forward kinematics via G~ from the last estimate
 // (paper §4.1), velocities, passive angles, the encoder-consistency residual and sigma_min
 // of the actuation Jacobian G^T. Malformed or stale joint_states are rejected and counted.
-// The logic is EstimatorCore's (services/common/estimator_core.hpp); the node reads the
+// The logic is EstimatorCore's (libs/stack/estimator_core.hpp); the node reads the
 // samples, calls the core and writes the estimate.
 //
 // Threading: the event-driven cycle. One thread, the one in run(), owns all of the node's

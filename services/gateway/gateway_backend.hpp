@@ -12,11 +12,10 @@
 #include <atomic>
 #include <cstdint>
 
-#include <pkm_msgs.h>
-
 #include "event_log.hpp"
 #include "operator_gate.hpp"
 #include "pkm/kinematics/types.hpp"
+#include "stack_samples.hpp"
 
 namespace pkm::svc {
 
@@ -74,13 +73,12 @@ class GatewayBackend {
   /// The backend's own fault of drive k (a failed plant step, a drive's health): no torque.
   virtual bool faulted(int k) const = 0;
   /// drive_state of drive k for joint_state and drive_status.
-  virtual msg::DriveState driveState(int k, const OperatorGate& gate, bool tripped) const = 0;
+  virtual DriveState driveState(int k, const OperatorGate& gate, bool tripped) const = 0;
   /// drive_status.fault_code of drive k.
   virtual std::uint32_t faultCode(int k, const OperatorGate& gate) const = 0;
   /// drive_status.message: why nothing runs, or what is faulted. `reason` is the node's (the
-  /// gate's or the watchdog's words).
-  virtual void statusMessage(const OperatorGate& gate, const char* reason,
-                             msg::DriveStatus& ds) const = 0;
+  /// gate's or the watchdog's words). The text lives until the next call.
+  virtual const char* statusMessage(const OperatorGate& gate, const char* reason) const = 0;
   /// What the watchdog does on this hardware, for the reason and the log (string literals).
   virtual const char* watchdogReason() const = 0;
   virtual const char* watchdogLogText() const = 0;

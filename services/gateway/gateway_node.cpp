@@ -1,13 +1,16 @@
 #include "gateway_node.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <ctime>
+#include <span>
 #include <stdexcept>
 
 #include "event_log.hpp"
 #include "gateway_safety.hpp"
 #include "operator_gate.hpp"
+#include "pkm/dds/convert.hpp"
 #include "pkm/dds/endpoint.hpp"
 #include "pkm/kinematics/geometry.hpp"
 
@@ -70,15 +73,11 @@ struct GatewayNode::Impl {
     fb.velocity.setZero(n);
     fb.torque.setZero(n);
     qa_prev.setZero(n);
+    velocity.setZero(n);
     // Preallocate every sample's sequences (no allocation in the loop).
-    js.joint().assign(guard.limits().joint.begin(), guard.limits().joint.begin() + n);
-    js.position().resize(static_cast<std::size_t>(n));
-    js.velocity().resize(static_cast<std::size_t>(n));
-    js.torque().resize(static_cast<std::size_t>(n));
-    js.drive_state().resize(static_cast<std::size_t>(n));
-    ds.joint() = js.joint();
-    ds.state().resize(static_cast<std::size_t>(n));
-    ds.fault_code().resize(static_cast<std::size_t>(n));
+    const std::span<const int> joints(guard.limits().joint.data(), static_cast<std::size_t>(n));
+    dds::sizeFor(joints, js);
+    dds::sizeFor(joints, ds);
     cmd.joint().reserve(kin::kMaxJoints);
     cmd.torque().reserve(kin::kMaxJoints);
     period_ns = static_cast<long long>(std::llround(cfg.period * 1e9));
@@ -92,43 +91,54 @@ struct GatewayNode::Impl {
   }
 
   void publishJointState() {
-    js.stamp().cycle(cycle);
-    js.stamp().time_ns(stampTime());
     const bool tripped = guard.tripped();
     for (int k = 0; k < n; ++k) {
       const auto i = static_cast<std::size_t>(k);
-      js.position()[i] = fb.position(k);
-      js.velocity()[i] = fb.velocity_measured[i]
-                             ? fb.velocity(k)
-                             : kin::wrapAngle(fb.position(k) - qa_prev(k)) / cfg.period;
-      js.torque()[i] = fb.torque(k);
-      js.drive_state()[i] = backend->driveState(k, gate, tripped);
+      velocity(k) = fb.velocity_measured[i]
+                        ? fb.velocity(k)
+                        : kin::wrapAngle(fb.position(k) - qa_prev(k)) / cfg.period;
+      states[i] = backend->driveState(k, gate, tripped);
     }
+    const auto nn = static_cast<std::size_t>(n);
+    dds::toMsg(
+        JointStateOut{Stamp{cycle, stampTime()}, std::span<const double>(fb.position.data(), nn),
+                      std::span<const double>(velocity.data(), nn),
+                      std::span<const double>(fb.torque.data(), nn),
+                      std::span<const DriveState>(states.data(), nn)},
+        js);
     latency.published(cycle, monotonicNs());
     js_writer.write(js);
     command_seen_for_cycle = false;
   }
 
   void publishStatus() {
-    ds.time_ns(monotonicNs());
-    ds.cycle(cycle);
     const bool tripped = guard.tripped();
     for (int k = 0; k < n; ++k) {
-      ds.state()[static_cast<std::size_t>(k)] = backend->driveState(k, gate, tripped);
-      ds.fault_code()[static_cast<std::size_t>(k)] = backend->faultCode(k, gate);
+      states[static_cast<std::size_t>(k)] = backend->driveState(k, gate, tripped);
+      fault_codes[static_cast<std::size_t>(k)] = backend->faultCode(k, gate);
     }
-    ds.watchdog_tripped(gate.enabled() && tripped);
-    ds.rejected_commands(guard.rejected() + gate.rejected());
-    ds.watchdog_trips(guard.trips());
-    ds.cycles(cycle);
-    ds.latency_p50_us(latency.histogram().percentile(50));
-    ds.latency_p99_us(latency.histogram().percentile(99));
-    ds.latency_p999_us(latency.histogram().percentile(99.9));
-    ds.latency_max_us(latency.histogram().max());
-    ds.late_cycles(late_cycles);
-    writeLastRejection(guard, ds);
-    ds.last_command_cycle(last_command_cycle);
-    backend->statusMessage(gate, reason, ds);
+    const auto nn = static_cast<std::size_t>(n);
+    DriveStatusOut out;
+    out.time_ns = monotonicNs();
+    out.cycle = cycle;
+    out.state = std::span<const DriveState>(states.data(), nn);
+    out.fault_code = std::span<const std::uint32_t>(fault_codes.data(), nn);
+    out.watchdog_tripped = gate.enabled() && tripped;
+    out.rejected_commands = guard.rejected() + gate.rejected();
+    out.watchdog_trips = guard.trips();
+    out.cycles = cycle;
+    out.latency_p50_us = latency.histogram().percentile(50);
+    out.latency_p99_us = latency.histogram().percentile(99);
+    out.latency_p999_us = latency.histogram().percentile(99.9);
+    out.latency_max_us = latency.histogram().max();
+    out.late_cycles = late_cycles;
+    out.message = backend->statusMessage(gate, reason);
+    const Rejection& r = guard.lastRejection();
+    out.last_rejection = r.verdict == CommandVerdict::kAccepted ? "" : toString(r.verdict);
+    out.last_rejected_command_cycle = r.command_cycle;
+    out.last_rejection_cycle = r.at_cycle;
+    out.last_command_cycle = last_command_cycle;
+    dds::toMsg(out, ds);
     status_writer.write(ds);
   }
 
@@ -137,17 +147,18 @@ struct GatewayNode::Impl {
     bool fresh = false;
     while (cmd_reader.take(cmd)) {
       bool clamped = false;
-      const CommandVerdict v = guard.check(cmd, cycle, tau_next, clamped);
+      const DriveCommandView c = dds::driveCommand(cmd);
+      const CommandVerdict v = guard.check(c, cycle, tau_next, clamped);
       if (v != CommandVerdict::kAccepted) {
         cmd_reader.countRejected();
         logRejection(log, guard.lastRejection());
         continue;
       }
-      latency.received(cmd.stamp().cycle(), monotonicNs());
+      latency.received(c.stamp.cycle, monotonicNs());
       commanded = true;
       last_accept_cycle = cycle;
-      last_command_cycle = cmd.stamp().cycle();
-      if (cmd.stamp().cycle() == cycle) command_seen_for_cycle = true;
+      last_command_cycle = c.stamp.cycle;
+      if (c.stamp.cycle == cycle) command_seen_for_cycle = true;
       fresh = true;
     }
     return fresh;
@@ -155,13 +166,14 @@ struct GatewayNode::Impl {
 
   void pollOperator() {
     while (op_reader.take(op)) {
-      const OperatorGate::Outcome o = gate.onOperator(op);
+      const OperatorCommandSample o_cmd = dds::operatorCommand(op);
+      const OperatorGate::Outcome o = gate.onOperator(o_cmd);
       if (o == OperatorGate::Outcome::kRejected) {
         op_reader.countRejected();
         continue;
       }
       if (o == OperatorGate::Outcome::kRepeat) continue;
-      log.push(Level::kInfo, OperatorGate::describe(op.action()), cycle);
+      log.push(Level::kInfo, OperatorGate::describe(o_cmd.action), cycle);
       if (o == OperatorGate::Outcome::kReset) {
         guard.resetWatchdog();
         backend->reset(ctx);
@@ -173,13 +185,13 @@ struct GatewayNode::Impl {
 
   void pollSupervisor() {
     if (gate.onSupervisorAlive(dds::heartbeatAlive(sup_reader.status(), kPeerSilenceNs,
-                                                  kSupervisorHeartbeatSilenceNs))) {
+                                                   kSupervisorHeartbeatSilenceNs))) {
       reason = gate.reason();
       status_due = true;
       log.push(Level::kError, reason, cycle);
     }
     while (sup_reader.take(sup)) {
-      const OperatorGate::Outcome o = gate.onSupervisorState(sup);
+      const OperatorGate::Outcome o = gate.onSupervisorState(dds::supervisorSample(sup).mode);
       if (o == OperatorGate::Outcome::kRejected) {
         sup_reader.countRejected();
       } else if (o == OperatorGate::Outcome::kApplied) {
@@ -292,7 +304,9 @@ struct GatewayNode::Impl {
   msg::DriveCommand cmd;
   msg::OperatorCommand op;
   msg::SupervisorState sup;
-  kin::ActuatorVector tau_next, tau_cmd, qa_prev;
+  kin::ActuatorVector tau_next, tau_cmd, qa_prev, velocity;
+  std::array<DriveState, kin::kMaxJoints> states{};
+  std::array<std::uint32_t, kin::kMaxJoints> fault_codes{};
   GatewayFeedback fb;
   OperatorGate gate{guard.limits().num_drives, guard.limits().joint};
   bool status_due = true, last_faults = false;

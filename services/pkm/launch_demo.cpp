@@ -17,7 +17,8 @@
 #include "dds_topic_monitor.hpp"
 #include "dds_topic_table.hpp"
 #include "dds_tracking_recorder.hpp"
-#include "trajectory_plan.hpp"
+#include "pkm/dds/convert.hpp"
+#include "trajectory_request.hpp"
 
 #ifdef PKM_HAVE_PLOT
 #include "pkm/plot/figure.hpp"
@@ -56,7 +57,7 @@ struct EeRecorder {
 const char* const kCyclic[] = {"joint_state", "ee_state", "drive_command"};
 
 // The plan the controller runs is an approach from where the end-effector stands to the
-// circle's start, then the circle (services/common/trajectory_plan.hpp). The same rule gives
+// circle's start, then the circle (libs/stack/trajectory_request.hpp). The same rule gives
 // the approach's duration here, from the first ee_state of the run (recorded from the
 // controller's first status of the trajectory on, when the approach has barely begun).
 // 0: no approach (already at the start) or no ee_state.
@@ -64,7 +65,8 @@ double approachSeconds(const msg::Trajectory& traj, const std::vector<EeSample>&
   for (const auto& s : ee) {
     if (!s.valid) continue;
     try {
-      const svc::TrajectoryPlan plan = svc::makePlan(traj, Eigen::Vector2d(s.x, s.y));
+      const svc::TrajectoryPlan plan =
+          svc::makePlan(dds::trajectoryRequest(traj), Eigen::Vector2d(s.x, s.y));
       return plan.approach ? plan.approach_time : 0.0;
     } catch (const std::invalid_argument&) {
       return 0.0;

@@ -55,20 +55,19 @@ class PlantBackend final : public GatewayBackend {
 
   bool faulted(int /*k*/) const override { return fault_; }
 
-  msg::DriveState driveState(int k, const OperatorGate& gate, bool tripped) const override {
-    if (gate.faulted(k) || fault_) return msg::DRIVE_FAULT;
-    if (gate.estop() || !gate.enabled()) return msg::DRIVE_DISABLED;
-    if (tripped) return msg::DRIVE_QUICK_STOP;
-    return msg::DRIVE_ENABLED;
+  DriveState driveState(int k, const OperatorGate& gate, bool tripped) const override {
+    if (gate.faulted(k) || fault_) return DriveState::kFault;
+    if (gate.estop() || !gate.enabled()) return DriveState::kDisabled;
+    if (tripped) return DriveState::kQuickStop;
+    return DriveState::kEnabled;
   }
 
   std::uint32_t faultCode(int k, const OperatorGate& gate) const override {
     return gate.faulted(k) ? 0x5400u : (fault_ ? 0x6100u : 0u);
   }
 
-  void statusMessage(const OperatorGate& /*gate*/, const char* reason,
-                     msg::DriveStatus& ds) const override {
-    ds.message(reason);
+  const char* statusMessage(const OperatorGate& /*gate*/, const char* reason) const override {
+    return reason;
   }
 
   const char* watchdogReason() const override { return "watchdog: no valid command, zero torque"; }

@@ -6,9 +6,9 @@
 #include <spdlog/spdlog.h>
 
 #include "pkm/control/controller_config_loader.hpp"
+#include "pkm/dds/convert.hpp"
 #include "pkm/dds/endpoint.hpp"
 #include "pkm/model/yaml_field.hpp"
-#include "trajectory_plan.hpp"
 
 namespace pkm::svc {
 
@@ -74,8 +74,8 @@ struct SupervisorNode::Impl {
 
   void pollOperator() {
     while (op_reader.take(op)) {
-      const auto action = static_cast<OperatorAction>(op.action());
-      if (core.onOperator(action, op.joint(), liveness()) == SupervisorStatus::kRejected) {
+      const OperatorCommandSample o = dds::operatorCommand(op);
+      if (core.onOperator(o.action, o.joint, liveness()) == SupervisorStatus::kRejected) {
         op_reader.countRejected();
       }
     }
@@ -85,13 +85,9 @@ struct SupervisorNode::Impl {
     bool any = false;
     while (js_reader.take(js)) any = true;
     if (!any) return;
-    faulted_joints.clear();
+    dds::faultedJoints(js, faulted_joints);
     faulted_codes.clear();
-    const std::size_t n = std::min(js.joint().size(), js.drive_state().size());
-    for (std::size_t k = 0; k < n; ++k) {
-      if (js.drive_state()[k] != msg::DRIVE_FAULT) continue;
-      const int j = js.joint()[k];
-      faulted_joints.push_back(j);
+    for (const int j : faulted_joints) {
       faulted_codes.push_back(
           j >= 0 && j < kin::kMaxJoints ? status_codes[static_cast<std::size_t>(j)] : 0U);
     }
@@ -102,64 +98,49 @@ struct SupervisorNode::Impl {
 
   // The fault codes per joint of the newest drive_status, for the drive fault table.
   void pollDriveStatus() {
-    while (status_reader.take(drive_status)) {
-      status_codes.fill(0U);
-      const std::size_t n = std::min(drive_status.joint().size(), drive_status.fault_code().size());
-      for (std::size_t k = 0; k < n; ++k) {
-        const int j = drive_status.joint()[k];
-        if (j >= 0 && j < kin::kMaxJoints) {
-          status_codes[static_cast<std::size_t>(j)] = drive_status.fault_code()[k];
-        }
-      }
-    }
+    while (status_reader.take(drive_status)) dds::faultCodesByJoint(drive_status, status_codes);
   }
 
   void pollEstimate() {
     bool any = false;
     while (ee_reader.take(ee)) any = true;
     if (!any) return;
-    EstimateSample e;
-    e.valid = ee.valid() && ee.theta().size() <= static_cast<std::size_t>(kin::kMaxJoints);
-    if (e.valid) {
-      e.theta.resize(static_cast<Eigen::Index>(ee.theta().size()));
-      for (std::size_t j = 0; j < ee.theta().size(); ++j) {
-        e.theta(static_cast<Eigen::Index>(j)) = ee.theta()[j];
-      }
+    if (core.onEstimate(dds::estimateSample(ee), liveness()) == SupervisorStatus::kRejected) {
+      ee_reader.countRejected();
     }
-    e.X = Eigen::Vector2d(ee.x(), ee.y());
-    e.residual = ee.residual();
-    e.time_ns = ee.stamp().time_ns();
-    if (core.onEstimate(e, liveness()) == SupervisorStatus::kRejected) ee_reader.countRejected();
   }
 
   void pollTrajectories() {
-    while (traj_reader.take(request)) core.onTrajectory(toRequest(request));
+    while (traj_reader.take(request)) core.onTrajectory(dds::trajectoryRequest(request));
   }
 
   void publish(long long wall_ns) {
     const SupervisorConfig& cfg = core.config();
     if (core.takeChanged() ||
         wall_ns - last_heartbeat_ns >= static_cast<long long>(cfg.heartbeat_period * 1e9)) {
-      state.mode(static_cast<msg::Mode>(core.mode()));
-      state.reason(core.reason());
-      state.accepted_trajectory(core.acceptedTrajectory());
-      state.rejected_trajectory(core.rejectedTrajectory());
-      state.active_joints().assign(core.activeJoints().begin(), core.activeJoints().end());
-      state.time_ns(wall_ns);
-      state.sequence_number(state.sequence_number() + 1);
+      SupervisorStateOut out;
+      out.time_ns = wall_ns;
+      out.sequence_number = ++sequence_number;
+      out.mode = core.mode();
+      out.active_joints = std::span<const int>(core.activeJoints());
+      out.accepted_trajectory = core.acceptedTrajectory();
+      out.rejected_trajectory = core.rejectedTrajectory();
+      out.reason = core.reason().c_str();
+      dds::toMsg(out, state);
       state_writer.write(state);
       last_heartbeat_ns = wall_ns;
     }
     if (wall_ns - last_sing_ns >= static_cast<long long>(cfg.singularity_period * 1e9)) {
-      msg::SingularityStatus s;
-      s.stamp(ee.stamp());
-      s.sigma_min(core.sigmaMin());
-      s.condition(core.condition());
-      s.sigma_warn(cfg.sigma_warn);
-      s.sigma_hold(cfg.sigma_hold);
-      s.warning(core.sigmaMin() < cfg.sigma_warn);
-      s.hold(core.sigmaMin() < cfg.sigma_hold);
-      sing_writer.write(s);
+      SingularityOut out;
+      out.stamp = dds::toStamp(ee.stamp());
+      out.sigma_min = core.sigmaMin();
+      out.condition = core.condition();
+      out.sigma_warn = cfg.sigma_warn;
+      out.sigma_hold = cfg.sigma_hold;
+      out.warning = core.sigmaMin() < cfg.sigma_warn;
+      out.hold = core.sigmaMin() < cfg.sigma_hold;
+      dds::toMsg(out, singularity);
+      sing_writer.write(singularity);
       last_sing_ns = wall_ns;
     }
   }
@@ -178,6 +159,8 @@ struct SupervisorNode::Impl {
   std::vector<std::uint32_t> faulted_codes;
   std::array<std::uint32_t, kin::kMaxJoints> status_codes{};
   msg::SupervisorState state;
+  msg::SingularityStatus singularity;
+  std::uint64_t sequence_number = 0;
   msg::JointState js;
   msg::EndEffectorState ee;
   msg::DriveStatus drive_status;

@@ -6,7 +6,7 @@
 // trajectory against the active actuation's singular set before the controller may run it.
 // With a drive faulted it switches to the remaining actuators (DEGRADED) and their singular
 // curves (paper Example 2: two actuators leave singular curves in the workspace).
-// The rules are SupervisorCore's (services/common/supervisor_core.hpp); the node reads the
+// The rules are SupervisorCore's (libs/stack/supervisor_core.hpp); the node reads the
 // samples, calls the core, logs its notes and publishes its state.
 
 #include <atomic>

@@ -1,4 +1,4 @@
-// ControllerCore in-process (services/common/controller_core.hpp): it obeys the supervisor's
+// ControllerCore in-process (libs/stack/controller_core.hpp): it obeys the supervisor's
 // modes, runs only the accepted trajectory, switches actuation in degraded mode, and runs every
 // controller kind (ctl::ControlStep), including joint PD.
 

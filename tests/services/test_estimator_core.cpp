@@ -1,4 +1,4 @@
-// EstimatorCore in-process (services/common/estimator_core.hpp): which joint samples it uses,
+// EstimatorCore in-process (libs/stack/estimator_core.hpp): which joint samples it uses,
 // its cold start and its updates, against inverse kinematics of known points.
 
 #include <gtest/gtest.h>

@@ -71,16 +71,16 @@ class RecordingBackend final : public GatewayBackend {
   void reset(GatewayContext&) override { ++r_.resets; }
   void shutdown(GatewayContext&) override { ++r_.shutdowns; }
   bool faulted(int k) const override { return r_.fault_drive.load() == k; }
-  msg::DriveState driveState(int k, const OperatorGate& gate, bool tripped) const override {
-    if (gate.faulted(k) || faulted(k)) return msg::DRIVE_FAULT;
-    if (gate.estop() || !gate.enabled()) return msg::DRIVE_DISABLED;
-    return tripped ? msg::DRIVE_QUICK_STOP : msg::DRIVE_ENABLED;
+  DriveState driveState(int k, const OperatorGate& gate, bool tripped) const override {
+    if (gate.faulted(k) || faulted(k)) return DriveState::kFault;
+    if (gate.estop() || !gate.enabled()) return DriveState::kDisabled;
+    return tripped ? DriveState::kQuickStop : DriveState::kEnabled;
   }
   std::uint32_t faultCode(int k, const OperatorGate&) const override {
     return faulted(k) ? 0x1234u : 0u;
   }
-  void statusMessage(const OperatorGate&, const char* reason, msg::DriveStatus& ds) const override {
-    ds.message(reason);
+  const char* statusMessage(const OperatorGate&, const char* reason) const override {
+    return reason;
   }
   const char* watchdogReason() const override { return "watchdog (test)"; }
   const char* watchdogLogText() const override { return "watchdog (test)"; }

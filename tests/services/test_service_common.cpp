@@ -22,6 +22,7 @@
 
 #include "gateway_safety.hpp"
 #include "operator_gate.hpp"
+#include "pkm/dds/convert.hpp"
 #include "service_main.hpp"
 
 namespace {
@@ -168,10 +169,12 @@ TEST(CommandGuard, AcceptsAndClampsAWellFormedCommand) {
   CommandGuard g(limits());
   kin::ActuatorVector tau;
   bool clamped = true;
-  ASSERT_EQ(g.check(command(10, {0.5, -1.0, 0.25}), 10, tau, clamped), CommandVerdict::kAccepted);
+  ASSERT_EQ(g.check(dds::driveCommand(command(10, {0.5, -1.0, 0.25})), 10, tau, clamped),
+            CommandVerdict::kAccepted);
   EXPECT_FALSE(clamped);
   EXPECT_DOUBLE_EQ(tau(1), -1.0);
-  ASSERT_EQ(g.check(command(11, {3.0, -3.9, 0.5}), 11, tau, clamped), CommandVerdict::kAccepted);
+  ASSERT_EQ(g.check(dds::driveCommand(command(11, {3.0, -3.9, 0.5})), 11, tau, clamped),
+            CommandVerdict::kAccepted);
   EXPECT_TRUE(clamped);
   EXPECT_DOUBLE_EQ(tau(0), 2.0);
   EXPECT_DOUBLE_EQ(tau(1), -2.0);
@@ -184,9 +187,6 @@ TEST(CommandGuard, SaysWhyACommandWasRejectedInWords) {
   CommandGuard g(limits());
   kin::ActuatorVector tau;
   bool clamped = false;
-  msg::DriveStatus ds;
-  writeLastRejection(g, ds);
-  EXPECT_EQ(ds.last_rejection().to_string(), "") << "no rejection yet";
   const std::pair<msg::DriveCommand, const char*> cases[] = {
       {command(2184, {0, 0, 0}), "stale: command for cycle 2184 at cycle 2186"},
       {command(2190, {0, 0, 0}), "from the future: command for cycle 2190 at cycle 2186"},
@@ -195,13 +195,10 @@ TEST(CommandGuard, SaysWhyACommandWasRejectedInWords) {
       {command(2186, {0, 0}), "wrong size: command for cycle 2186 at cycle 2186"},
   };
   for (const auto& [cmd, words] : cases) {
-    ASSERT_NE(g.check(cmd, 2186, tau, clamped), CommandVerdict::kAccepted) << words;
+    ASSERT_NE(g.check(dds::driveCommand(cmd), 2186, tau, clamped), CommandVerdict::kAccepted)
+        << words;
     const Rejection& r = g.lastRejection();
     EXPECT_EQ(describeRejection(toString(r.verdict), r.command_cycle, r.at_cycle), words);
-    writeLastRejection(g, ds);
-    EXPECT_EQ(describeRejection(ds.last_rejection().to_string(), ds.last_rejected_command_cycle(),
-                                ds.last_rejection_cycle()),
-              words);
   }
 }
 
@@ -216,7 +213,8 @@ TEST(CommandGuard, RejectionWarningInTheLogSaysWhy) {
     CommandGuard g(limits());
     kin::ActuatorVector tau;
     bool clamped = false;
-    ASSERT_EQ(g.check(command(2184, {0, 0, 0}), 2186, tau, clamped), CommandVerdict::kStale);
+    ASSERT_EQ(g.check(dds::driveCommand(command(2184, {0, 0, 0})), 2186, tau, clamped),
+              CommandVerdict::kStale);
     logRejection(log, g.lastRejection());
     log.push(Level::kWarn, "watchdog: quick stop", 2187);
   }  // the destructor drains the ring
@@ -237,21 +235,30 @@ TEST(CommandGuard, RejectsEachKindOfBadCommandAndCountsIt) {
   bool clamped = false;
   const double nan = std::numeric_limits<double>::quiet_NaN();
   const double inf = std::numeric_limits<double>::infinity();
-  EXPECT_EQ(g.check(command(10, {0, 0}), 10, tau, clamped), CommandVerdict::kWrongSize);
-  EXPECT_EQ(g.check(command(10, {0, 0, 0}, {0, 2, 1}), 10, tau, clamped),
+  EXPECT_EQ(g.check(dds::driveCommand(command(10, {0, 0})), 10, tau, clamped),
+            CommandVerdict::kWrongSize);
+  EXPECT_EQ(g.check(dds::driveCommand(command(10, {0, 0, 0}, {0, 2, 1})), 10, tau, clamped),
             CommandVerdict::kWrongJoints);
-  EXPECT_EQ(g.check(command(10, {0, nan, 0}), 10, tau, clamped), CommandVerdict::kNonFinite);
-  EXPECT_EQ(g.check(command(10, {0, 0, -inf}), 10, tau, clamped), CommandVerdict::kNonFinite);
-  EXPECT_EQ(g.check(command(10, {0, 0, 2.01}), 10, tau, clamped), CommandVerdict::kHostile);
-  EXPECT_EQ(g.check(command(11, {0, 0, 0}), 10, tau, clamped), CommandVerdict::kFuture);
-  EXPECT_EQ(g.check(command(8, {0, 0, 0}), 10, tau, clamped), CommandVerdict::kStale);
+  EXPECT_EQ(g.check(dds::driveCommand(command(10, {0, nan, 0})), 10, tau, clamped),
+            CommandVerdict::kNonFinite);
+  EXPECT_EQ(g.check(dds::driveCommand(command(10, {0, 0, -inf})), 10, tau, clamped),
+            CommandVerdict::kNonFinite);
+  EXPECT_EQ(g.check(dds::driveCommand(command(10, {0, 0, 2.01})), 10, tau, clamped),
+            CommandVerdict::kHostile);
+  EXPECT_EQ(g.check(dds::driveCommand(command(11, {0, 0, 0})), 10, tau, clamped),
+            CommandVerdict::kFuture);
+  EXPECT_EQ(g.check(dds::driveCommand(command(8, {0, 0, 0})), 10, tau, clamped),
+            CommandVerdict::kStale);
   EXPECT_EQ(g.rejected(), 7u);
   EXPECT_EQ(g.rejectedBy()[static_cast<std::size_t>(CommandVerdict::kNonFinite)], 2u);
   for (int k = 0; k < 3; ++k) EXPECT_EQ(tau(k), 7.0) << "a rejected command wrote torque";
   // One cycle old is still fresh; the same cycle twice is a repeat.
-  EXPECT_EQ(g.check(command(9, {0, 0, 0}), 10, tau, clamped), CommandVerdict::kAccepted);
-  EXPECT_EQ(g.check(command(9, {0, 0, 0}), 10, tau, clamped), CommandVerdict::kRepeated);
-  EXPECT_EQ(g.check(command(8, {0, 0, 0}), 9, tau, clamped), CommandVerdict::kRepeated);
+  EXPECT_EQ(g.check(dds::driveCommand(command(9, {0, 0, 0})), 10, tau, clamped),
+            CommandVerdict::kAccepted);
+  EXPECT_EQ(g.check(dds::driveCommand(command(9, {0, 0, 0})), 10, tau, clamped),
+            CommandVerdict::kRepeated);
+  EXPECT_EQ(g.check(dds::driveCommand(command(8, {0, 0, 0})), 9, tau, clamped),
+            CommandVerdict::kRepeated);
 }
 
 TEST(CommandGuard, WatchdogTripsAfterTheConfiguredCyclesAndCountsTrips) {
@@ -310,18 +317,19 @@ TEST(LoopLatency, CountsEachCycleOnceAndLateCommandsAtTheirRealLatency) {
   EXPECT_EQ(l.histogram().count(), 3u);
 }
 
-msg::OperatorCommand op(std::uint64_t seq, msg::OperatorAction a, std::int32_t joint = -1) {
+// The gate takes the samples as the gateway converts them off the wire (libs/dds/convert).
+OperatorCommandSample op(std::uint64_t seq, msg::OperatorAction a, std::int32_t joint = -1) {
   msg::OperatorCommand c;
   c.sequence_number(seq);
   c.action(a);
   c.joint(joint);
-  return c;
+  return dds::operatorCommand(c);
 }
 
-msg::SupervisorState supervisor(msg::Mode m) {
+Mode supervisor(msg::Mode m) {
   msg::SupervisorState s;
   s.mode(m);
-  return s;
+  return dds::supervisorSample(s).mode;
 }
 
 using O = OperatorGate::Outcome;

@@ -2,18 +2,17 @@
 
 namespace pkm::svc {
 
-OperatorGate::Outcome OperatorGate::onOperator(const msg::OperatorCommand& op) {
-  if (static_cast<std::uint32_t>(op.action()) >
-      static_cast<std::uint32_t>(msg::OPERATOR_CLEAR_FAULTED)) {
+OperatorGate::Outcome OperatorGate::onOperator(const OperatorCommandSample& op) {
+  if (static_cast<std::uint32_t>(op.action) > kLastOperatorAction) {
     ++rejected_;
     return Outcome::kRejected;
   }
-  if (has_op_ && op.sequence_number() == last_sequence_) return Outcome::kRepeat;
-  if (op.action() == msg::OPERATOR_MARK_FAULTED || op.action() == msg::OPERATOR_CLEAR_FAULTED) {
+  if (has_op_ && op.sequence_number == last_sequence_) return Outcome::kRepeat;
+  if (op.action == OperatorAction::kMarkFaulted || op.action == OperatorAction::kClearFaulted) {
     bool found = false;
     for (int k = 0; k < n_; ++k) {
-      if (joints_[static_cast<std::size_t>(k)] == op.joint()) {
-        faulted_[static_cast<std::size_t>(k)] = op.action() == msg::OPERATOR_MARK_FAULTED;
+      if (joints_[static_cast<std::size_t>(k)] == op.joint) {
+        faulted_[static_cast<std::size_t>(k)] = op.action == OperatorAction::kMarkFaulted;
         found = true;
       }
     }
@@ -23,24 +22,24 @@ OperatorGate::Outcome OperatorGate::onOperator(const msg::OperatorCommand& op) {
     }
   }
   has_op_ = true;
-  last_sequence_ = op.sequence_number();
-  switch (op.action()) {
-    case msg::OPERATOR_ENABLE:
+  last_sequence_ = op.sequence_number;
+  switch (op.action) {
+    case OperatorAction::kEnable:
       if (!estop_) {
         enabled_ = true;
         reason_ = "enabled by the operator";
       }
       return Outcome::kApplied;
-    case msg::OPERATOR_DISABLE:
+    case OperatorAction::kDisable:
       enabled_ = false;
       reason_ = "disabled by the operator";
       return Outcome::kApplied;
-    case msg::OPERATOR_ESTOP:
+    case OperatorAction::kEstop:
       estop_ = true;
       enabled_ = false;
       reason_ = "operator emergency stop";
       return Outcome::kApplied;
-    case msg::OPERATOR_RESET:
+    case OperatorAction::kReset:
       estop_ = false;
       reason_ = "reset by the operator";
       return Outcome::kReset;
@@ -49,21 +48,21 @@ OperatorGate::Outcome OperatorGate::onOperator(const msg::OperatorCommand& op) {
   }
 }
 
-const char* OperatorGate::describe(msg::OperatorAction action) {
+const char* OperatorGate::describe(OperatorAction action) {
   switch (action) {
-    case msg::OPERATOR_ENABLE:
+    case OperatorAction::kEnable:
       return "operator command taken: enable";
-    case msg::OPERATOR_DISABLE:
+    case OperatorAction::kDisable:
       return "operator command taken: disable";
-    case msg::OPERATOR_HOLD:
+    case OperatorAction::kHold:
       return "operator command taken: hold";
-    case msg::OPERATOR_ESTOP:
+    case OperatorAction::kEstop:
       return "operator command taken: emergency stop";
-    case msg::OPERATOR_RESET:
+    case OperatorAction::kReset:
       return "operator command taken: reset";
-    case msg::OPERATOR_MARK_FAULTED:
+    case OperatorAction::kMarkFaulted:
       return "operator command taken: mark a drive faulted";
-    case msg::OPERATOR_CLEAR_FAULTED:
+    case OperatorAction::kClearFaulted:
       return "operator command taken: clear a drive's fault mark";
   }
   return "operator command taken";
@@ -78,13 +77,13 @@ bool OperatorGate::onSupervisorAlive(bool alive) {
   return true;
 }
 
-OperatorGate::Outcome OperatorGate::onSupervisorState(const msg::SupervisorState& s) {
-  if (static_cast<std::uint32_t>(s.mode()) > static_cast<std::uint32_t>(msg::MODE_FAULT)) {
+OperatorGate::Outcome OperatorGate::onSupervisorState(Mode mode) {
+  if (static_cast<std::uint32_t>(mode) > kLastMode) {
     return Outcome::kRejected;
   }
-  const bool stop_mode = s.mode() == msg::MODE_ESTOP || s.mode() == msg::MODE_FAULT;
-  const bool was_stop = last_sup_mode_ == msg::MODE_ESTOP || last_sup_mode_ == msg::MODE_FAULT;
-  last_sup_mode_ = s.mode();
+  const bool stop_mode = mode == Mode::kEstop || mode == Mode::kFault;
+  const bool was_stop = last_sup_mode_ == Mode::kEstop || last_sup_mode_ == Mode::kFault;
+  last_sup_mode_ = mode;
   if (!stop_mode || was_stop) return Outcome::kRepeat;
   const bool latched_now = !estop_;
   estop_ = true;

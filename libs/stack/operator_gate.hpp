@@ -14,9 +14,8 @@
 #include <array>
 #include <cstdint>
 
-#include <pkm_msgs.h>
-
 #include "pkm/kinematics/types.hpp"
+#include "stack_samples.hpp"
 
 namespace pkm::svc {
 
@@ -32,15 +31,15 @@ class OperatorGate {
   OperatorGate(int num_drives, const std::array<int, kin::kMaxJoints>& joints)
       : n_(num_drives), joints_(joints) {}
 
-  Outcome onOperator(const msg::OperatorCommand& op);
+  Outcome onOperator(const OperatorCommandSample& op);
   /// "operator command taken: enable" etc., a string literal for the gateway's log.
-  static const char* describe(msg::OperatorAction action);
+  static const char* describe(OperatorAction action);
   /// Each cycle, with whether the supervisor's liveliness is asserted. True when this call
   /// latched ESTOP (the supervisor was lost).
   bool onSupervisorAlive(bool alive);
-  /// One SupervisorState sample. kRejected for an out-of-range mode; kApplied when it latched
-  /// ESTOP; kRepeat otherwise.
-  Outcome onSupervisorState(const msg::SupervisorState& s);
+  /// The mode of one supervisor_state sample. kRejected for an out-of-range mode; kApplied
+  /// when it latched ESTOP; kRepeat otherwise.
+  Outcome onSupervisorState(Mode mode);
 
   /// The gateway is stopping: disabled, whatever came before.
   void shutDown() {
@@ -62,7 +61,7 @@ class OperatorGate {
   std::array<bool, kin::kMaxJoints> faulted_{};
   bool enabled_ = false, estop_ = false, has_op_ = false, supervisor_seen_ = false;
   std::uint64_t last_sequence_ = 0, rejected_ = 0;
-  msg::Mode last_sup_mode_ = msg::MODE_INIT;
+  Mode last_sup_mode_ = Mode::kInit;
   const char* reason_ = "disabled";
 };
 

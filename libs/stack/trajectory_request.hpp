@@ -1,6 +1,6 @@
 #pragma once
 // From a trajectory request (plain type; the IDL Trajectory converts to it in
-// trajectory_plan.hpp) to what the controller runs: an approach segment from where the
+// libs/dds/convert.hpp) to what the controller runs: an approach segment from where the
 // end-effector is (minimum-jerk, when it is not already at the start) followed by the
 // requested motion. The supervisor checks exactly this plan before the controller may run it.
 
