@@ -38,6 +38,14 @@ find_package(fastrtps REQUIRED)
 find_package(fastcdr REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)
+# MuJoCo 2.2 (Debian libmujoco-dev), the MuJoCo plant of libs/sim. Found by hand: its CMake
+# package names an include directory Debian does not ship (/usr/include/libqhull_r/), which
+# CMake refuses for an imported target.
+find_path(MUJOCO_INCLUDE_DIR mujoco/mujoco.h REQUIRED)
+find_library(MUJOCO_LIBRARY mujoco REQUIRED)
+add_library(pkm_mujoco INTERFACE IMPORTED)
+target_include_directories(pkm_mujoco SYSTEM INTERFACE ${MUJOCO_INCLUDE_DIR})
+target_link_libraries(pkm_mujoco INTERFACE ${MUJOCO_LIBRARY})
 
 if(PKM_BUILD_TESTS)
   enable_testing()

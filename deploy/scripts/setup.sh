@@ -15,6 +15,7 @@ runtime_packages=(
   libssl3 openssl           # DDS Security: the file checks (libcrypto), make-pki.sh
   fastdds-tools             # fast-discovery-server (pkm-discovery-server), fastdds shm clean
   iproute2                  # ip link for can0 (pkm-gateway.service)
+  libmujoco2.2.2            # the MuJoCo plant (--plant mujoco) of libs/sim
 )
 
 # What building the services, the libraries and the pkm command line needs.
@@ -23,6 +24,7 @@ build_packages=(
   libeigen3-dev libyaml-cpp-dev libspdlog-dev nlohmann-json3-dev libcairo2-dev
   libfastrtps-dev libfastcdr-dev fastddsgen
   libssl-dev                # libs/dds checks the DDS Security files with OpenSSL's C API
+  libmujoco-dev             # libs/sim's MuJoCo plant (C API, MuJoCo 2.2.2)
 )
 
 # The tests, benchmarks and developer tools on top of the two lists above.

@@ -33,10 +33,21 @@
 #include "pkm/model/mechanism.hpp"
 #include "pkm/sim/drive_model.hpp"
 #include "pkm/sim/encoder_model.hpp"
+#include "pkm/sim/plant_interface.hpp"
 
 namespace pkm::sim {
 
 enum class Integrator : std::uint8_t { kAmbientProjected, kReduced };
+
+/// MujocoPlant only (pkm/sim/mujoco_plant.hpp). MuJoCo's constraints are soft and it drops
+/// the J_dot v term of their acceleration, so the loop stays open by about
+/// |J_dot v| * timeconst^2 and the path differs from the rigid one by as much: the default is
+/// the stiffest time constant MuJoCo accepts at this step (two steps; tests/sim measures it).
+struct MujocoOptions {
+  double timestep = 1e-4;          ///< s, MuJoCo's RK4 step; period / timestep steps a period
+  double solref_timeconst = 2e-4;  ///< s, loop closures and dry friction, >= 2 timestep
+  double solref_dampratio = 1.0;   ///< their damping ratio
+};
 
 struct PlantOptions {
   double period = 1e-3;  ///< s, control period (the command is held over it)
@@ -49,6 +60,7 @@ struct PlantOptions {
   double closure_tol = 1e-13;      ///< m, position projection target (kAmbientProjected)
   int projection_iterations = 10;  ///< Gauss-Newton iterations at most per projection
   double reduced_margin = 0.05;    ///< kReduced: smallest |sin(phi_i - theta_i)| accepted
+  MujocoOptions mujoco;            ///< MujocoPlant only
 };
 
 /// The plant's state after the last reset() or step().
@@ -70,7 +82,7 @@ struct PlantState {
   double closure_error = 0.0;        ///< max |f(Theta)|, m
 };
 
-class Plant {
+class Plant final : public PlantInterface {
  public:
   /// Builds the inertial model, drives and encoders. Throws std::invalid_argument on a bad
   /// mechanism or options. The plant then needs a reset().
@@ -78,21 +90,21 @@ class Plant {
 
   /// Starts at X with velocity X_d on the configured branch (Theta = IK(X), Theta_d = J X_d).
   /// kUnreachable / kSingular when X is not a regular point of the branch.
-  kin::Status reset(const Eigen::Vector2d& X, const Eigen::Vector2d& X_d);
+  kin::Status reset(const Eigen::Vector2d& X, const Eigen::Vector2d& X_d) override;
   /// Starts at an ambient state, projected onto the manifold first (kAmbientProjected only;
   /// kReduced re-derives Theta from X = chain 1's tip on the configured branch).
   kin::Status resetAmbient(const kin::JointVector& q, const kin::JointVector& qd);
 
   /// Advances one period with tau_cmd (actuator order, joint-side N m) held. On any status
   /// other than kOk the state is left at the start of the period.
-  kin::Status step(const kin::ActuatorVector& tau_cmd);
+  kin::Status step(const kin::ActuatorVector& tau_cmd) override;
 
-  const PlantState& state() const { return state_; }
+  const PlantState& state() const override { return state_; }
   /// Latched encoder angles of the actuated joints (sampled at the end of each period).
-  void readEncoders(kin::ActuatorVector& angles) const { angles = encoders_.angles(); }
+  void readEncoders(kin::ActuatorVector& angles) const override { angles = encoders_.angles(); }
   const EncoderModel& encoders() const { return encoders_; }
 
-  const kin::Geometry& geometry() const { return model_.geometry; }
+  const kin::Geometry& geometry() const override { return model_.geometry; }
   const dyn::InertialModel& inertialModel() const { return model_; }
   const DriveModel& drives() const { return drives_; }
   const PlantOptions& options() const { return options_; }
