@@ -22,6 +22,7 @@
 #include "launch_children.hpp"
 #include "launch_demo.hpp"
 #include "pkm/dds/security.hpp"
+#include "pkm/sim/plant_interface.hpp"
 
 namespace pkm::cli {
 
@@ -30,7 +31,7 @@ extern const char* const kLaunchHelp =
     "                      [--dds-profiles FILE] [--dds-participant PROFILE]\n"
     "                      [--discovery-server IP:PORT[;IP:PORT]] [--ros2-names]\n"
     "                      [--dds-statistics]\n"
-    "                      [--rt-priority N] [--transport SPEC]\n"
+    "                      [--rt-priority N] [--transport SPEC] [--plant model|mujoco]\n"
     "                      [--demo [--out DIR] [--demo-duration S] [--error-bound M]]\n"
     "                      [--services LIST] [--bin-dir DIR] [--cycles N]\n"
     "                      [--ready-timeout S] [--timeout S] [--grace S]\n\n"
@@ -82,6 +83,8 @@ extern const char* const kLaunchHelp =
     "                     --lockstep (a simulation running flat out at RT priority would\n"
     "                     starve the machine). Refused (no CAP_SYS_NICE): a warning, and the\n"
     "                     services run with normal scheduling\n"
+    "  --plant P          sim: the sim gateway's plant, model (the project's model of the\n"
+    "                     mechanism, default) or mujoco (MuJoCo built from the same config)\n"
     "  --transport SPEC   can-sim: the CAN bus, unix:PATH (default: a socket in a fresh\n"
     "                     directory under $TMPDIR) or socketcan:IFACE (e.g. a vcan)\n"
     "  --demo             once the stack is up: enable, run a circle (centre 0.30,0.0 m,\n"
@@ -141,9 +144,10 @@ struct JoinOnExit {
 
 int runLaunch(const std::vector<std::string>& argv_in) {
   std::vector<std::string> argv = argv_in;
-  const std::set<std::string> values = ddsValueOptions(
-      {"config", "out", "demo-duration", "error-bound", "services", "bin-dir", "cycles",
-       "ready-timeout", "timeout", "grace", "rt-priority", "transport", "dds-participant"});
+  const std::set<std::string> values =
+      ddsValueOptions({"config", "out", "demo-duration", "error-bound", "services", "bin-dir",
+                       "cycles", "ready-timeout", "timeout", "grace", "rt-priority", "transport",
+                       "dds-participant", "plant"});
   const auto words = takePositionals(argv, values);
   const Args args(argv, ddsFlags({"lockstep", "demo"}), values);
   if (words.empty()) throw UsageError("say what to launch: pkm launch sim|can-sim");
@@ -152,6 +156,14 @@ int runLaunch(const std::vector<std::string>& argv_in) {
   }
   const bool can = words[0] == "can-sim";
   if (!can && args.has("transport")) throw UsageError("--transport goes with can-sim");
+  if (can && args.has("plant")) throw UsageError("--plant goes with sim");
+  if (args.has("plant")) {
+    try {
+      sim::parsePlantKind(args.get("plant"));
+    } catch (const std::invalid_argument& e) {
+      throw UsageError(std::string("--plant: ") + e.what());
+    }
+  }
   const std::vector<ServiceBinary>& binaries = can ? canSimServices() : simServices();
   const bool demo = args.has("demo");
   for (const char* k : {"out", "demo-duration", "error-bound", "timeout"}) {
@@ -260,6 +272,9 @@ int runLaunch(const std::vector<std::string>& argv_in) {
     }
     const int prio = s.name == "supervisor" ? std::max(0, rt_priority - 10) : rt_priority;
     if (prio > 0) spec.args.insert(spec.args.end(), {"--rt-priority", std::to_string(prio)});
+    if (s.name == "gateway" && args.has("plant")) {
+      spec.args.insert(spec.args.end(), {"--plant", args.get("plant")});
+    }
     if (s.name == "gateway" && !cycles.empty()) {
       spec.args.push_back("--cycles");
       spec.args.push_back(cycles);

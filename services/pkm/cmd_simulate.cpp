@@ -11,13 +11,14 @@
 
 #include "cli_common.hpp"
 #include "pkm/sim/plant.hpp"
+#include "pkm/sim/plant_interface.hpp"
 
 namespace pkm::cli {
 
 extern const char* const kSimulateHelp =
     "usage: pkm simulate --config FILE --initial X,Y,VX,VY --torques CSV --dt DT --out CSV\n"
     "                    [--duration T] [--substeps K] [--integrator ambient|reduced]\n"
-    "                    [--no-friction]\n\n"
+    "                    [--no-friction] [--plant model|mujoco]\n\n"
     "Open-loop forward dynamics of the constrained mechanism (paper eq. 7-13) with the drives\n"
     "of the config (torque limits, friction, rotor inertia), from the end-effector state\n"
     "X,Y [m], VX,VY [m/s] on the config's working mode.\n"
@@ -30,6 +31,9 @@ extern const char* const kSimulateHelp =
     "  --integrator    ambient: RK4 on Theta with projection onto the manifold (default);\n"
     "                  reduced: RK4 on X (stops near a chain singularity)\n"
     "  --no-friction   drop the drives' viscous and Coulomb friction\n"
+    "  --plant         model: the project's model of the mechanism (default); mujoco: MuJoCo\n"
+    "                  built from the same config (RK4, 0.1 ms steps, the loops closed by soft\n"
+    "                  equality constraints; --substeps and --integrator do not apply)\n"
     "  --out CSV       t,x,y,vx,vy,theta1..thetaN,phi1..phiN,kinetic_energy ('-': stdout)\n";
 
 namespace {
@@ -106,7 +110,7 @@ void writeRow(std::FILE* out, const sim::PlantState& s) {
 int runSimulate(const std::vector<std::string>& argv) {
   const Args args(
       argv, {"no-friction"},
-      {"config", "initial", "torques", "dt", "out", "duration", "substeps", "integrator"});
+      {"config", "initial", "torques", "dt", "out", "duration", "substeps", "integrator", "plant"});
   const model::Mechanism m = loadConfig(args);
   const std::vector<double> initial = args.numbers("initial");
   if (initial.size() != 4) throw UsageError("--initial: expected x,y,vx,vy");
@@ -128,14 +132,21 @@ int runSimulate(const std::vector<std::string>& argv) {
   } else {
     throw UsageError("--integrator must be 'ambient' or 'reduced'");
   }
+  sim::PlantKind kind = sim::PlantKind::kModel;
+  try {
+    kind = sim::parsePlantKind(args.get("plant", "model"));
+  } catch (const std::invalid_argument& e) {
+    throw UsageError(std::string("--plant: ") + e.what());
+  }
   const std::string out_path = args.get("out");
 
-  sim::Plant plant;
+  std::unique_ptr<sim::PlantInterface> plant_ptr;
   try {
-    plant.configure(m, options);
+    plant_ptr = sim::makePlant(kind, m, options);
   } catch (const std::invalid_argument& e) {
     throw std::runtime_error(std::string("plant: ") + e.what());
   }
+  sim::PlantInterface& plant = *plant_ptr;
   const int nu = plant.geometry().num_actuated;
   const std::vector<TorqueRow> rows = readTorques(args.get("torques"), nu);
   const double duration = args.number("duration", rows.back().t);

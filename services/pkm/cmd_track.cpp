@@ -25,7 +25,8 @@ extern const char* const kTrackHelp =
     "                 [--compare] [--trajectory circle|move|hold] [--center X,Y]\n"
     "                 [--radius R] [--frequency F] [--ramp S] [--from X,Y] [--to X,Y]\n"
     "                 [--move-time S] [--duration T] [--latency N] [--noise RAD]\n"
-    "                 [--no-quantise] [--seed S] [--json] [--plot out.png] [--csv out.csv]\n\n"
+    "                 [--no-quantise] [--seed S] [--plant model|mujoco] [--json]\n"
+    "                 [--plot out.png] [--csv out.csv]\n\n"
     "Closed-loop tracking against the simulated plant (libs/sim: constrained dynamics, drive\n"
     "friction and torque limits, quantised encoders), in one process. Each period of the\n"
     "config's controller section (default 1 ms): read the encoders, G~ forward kinematics\n"
@@ -44,6 +45,8 @@ extern const char* const kTrackHelp =
     "  --noise RAD     Gaussian encoder noise before quantisation (default 0), seeded by\n"
     "                  --seed (default 1)\n"
     "  --no-quantise   ideal encoders\n"
+    "  --plant         model: the project's model of the mechanism (default); mujoco: MuJoCo\n"
+    "                  built from the same config (an independent plant)\n"
     "  --json          {\"rms_error\", \"max_error\" (m), \"peak_torque\" (N m per drive), ...};\n"
     "                  with several controllers {\"runs\": [...]}\n"
     "  --plot FILE     PNG of the tracking error |X_d - X| over time, one trace per controller\n"
@@ -185,7 +188,7 @@ int runTrack(const std::vector<std::string>& argv) {
   const Args args(
       argv, {"json", "compare", "no-quantise"},
       {"config", "controller", "trajectory", "center", "radius", "frequency", "ramp", "from", "to",
-       "move-time", "duration", "latency", "noise", "seed", "plot", "csv"});
+       "move-time", "duration", "latency", "noise", "seed", "plot", "csv", "plant"});
   const model::Mechanism m = loadConfig(args);
   const ctl::ControllerConfig cfg = ctl::loadControllerConfig(args.get("config"), m);
 
@@ -223,6 +226,11 @@ int runTrack(const std::vector<std::string>& argv) {
   opt.seed = static_cast<std::uint64_t>(seed);
   opt.quantise = !args.has("no-quantise");
   opt.record_trace = args.has("plot") || args.has("csv");
+  try {
+    opt.plant = sim::parsePlantKind(args.get("plant", "model"));
+  } catch (const std::invalid_argument& e) {
+    throw UsageError(std::string("--plant: ") + e.what());
+  }
 
   const Setup setup = trajectoryFrom(args, opt.duration);
   std::vector<ctl::ClosedLoopResult> runs;
@@ -251,13 +259,15 @@ int runTrack(const std::vector<std::string>& argv) {
     out["seed"] = opt.seed;
     out["period"] = cfg.period;
     out["latency_cycles"] = opt.latency_cycles;
+    out["plant"] = sim::toString(opt.plant);
     printJson(out);
     return plant_ok ? 0 : 1;
   }
 
-  std::printf("%s, %.2f s, period %.4g s, latency %d cycle(s), %s encoders (seed %llu)\n",
+  std::printf("%s, %.2f s, period %.4g s, latency %d cycle(s), %s encoders (seed %llu), %s plant\n",
               setup.description.c_str(), opt.duration, cfg.period, opt.latency_cycles,
-              opt.quantise ? "quantised" : "ideal", static_cast<unsigned long long>(opt.seed));
+              opt.quantise ? "quantised" : "ideal", static_cast<unsigned long long>(opt.seed),
+              sim::toString(opt.plant));
   // Bandwidth class of each controller at the start point.
   const dyn::InertialModel model = dyn::InertialModel::fromMechanism(m);
   const Eigen::Vector2d X0 = setup.trajectory.sample(0.0).p;

@@ -4,6 +4,7 @@
 #include <string>
 
 #include "pkm/sim/plant.hpp"
+#include "pkm/sim/plant_interface.hpp"
 
 namespace pkm::svc {
 
@@ -11,14 +12,14 @@ namespace {
 
 class PlantBackend final : public GatewayBackend {
  public:
-  PlantBackend(const model::Mechanism& m, const GatewayConfig& cfg) {
+  PlantBackend(const model::Mechanism& m, const GatewayConfig& cfg, sim::PlantKind kind) {
     sim::PlantOptions po;
     po.period = cfg.period;
     po.substeps = cfg.substeps;
     po.encoders.noise_stddev = cfg.encoder_noise;
     po.encoders.seed = cfg.seed;
-    plant_.configure(m, po);
-    if (plant_.reset(cfg.initial, Eigen::Vector2d::Zero()) != kin::Status::kOk) {
+    plant_ = sim::makePlant(kind, m, po);
+    if (plant_->reset(cfg.initial, Eigen::Vector2d::Zero()) != kin::Status::kOk) {
       throw std::runtime_error("gateway.initial (" + std::to_string(cfg.initial.x()) + ", " +
                                std::to_string(cfg.initial.y()) +
                                ") is not a regular point of the configured branch");
@@ -35,7 +36,7 @@ class PlantBackend final : public GatewayBackend {
   void write(const GatewayCommand& c, GatewayContext& /*ctx*/) override { tau_ = c.torque; }
 
   void read(GatewayFeedback& fb) override {
-    plant_.readEncoders(qa_);
+    plant_->readEncoders(qa_);
     for (int k = 0; k < qa_.size(); ++k) {
       fb.position(k) = qa_(k);
       fb.torque(k) = tau_(k);
@@ -43,7 +44,7 @@ class PlantBackend final : public GatewayBackend {
   }
 
   void afterPublish(GatewayContext& ctx) override {
-    const kin::Status st = plant_.step(tau_);
+    const kin::Status st = plant_->step(tau_);
     if (st != kin::Status::kOk && !fault_) {
       fault_ = true;
       ctx.event(Level::kError, "plant step failed; drives faulted", static_cast<double>(st));
@@ -78,7 +79,7 @@ class PlantBackend final : public GatewayBackend {
   }
 
  private:
-  sim::Plant plant_;
+  std::unique_ptr<sim::PlantInterface> plant_;
   kin::ActuatorVector tau_, qa_;
   bool fault_ = false;
 };
@@ -86,8 +87,8 @@ class PlantBackend final : public GatewayBackend {
 }  // namespace
 
 std::unique_ptr<GatewayBackend> makePlantBackend(const model::Mechanism& m,
-                                                 const GatewayConfig& cfg) {
-  return std::make_unique<PlantBackend>(m, cfg);
+                                                 const GatewayConfig& cfg, sim::PlantKind kind) {
+  return std::make_unique<PlantBackend>(m, cfg, kind);
 }
 
 }  // namespace pkm::svc

@@ -7,9 +7,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 
 #include "n_chain_rig.hpp"
 #include "pkm/control/closed_loop.hpp"
+#include "pkm/control/control_step.hpp"
 #include "pkm/control/controller_config_loader.hpp"
 #include "pkm/control/stiffness_bandwidth.hpp"
 #include "pkm/kinematics/actuation.hpp"
@@ -60,6 +62,69 @@ TEST(ClosedLoop, ComputedTorqueTracksFiveTimesBetterThanKinematic) {
     double sum = 0.0;
     for (const auto& c : ct_r.trace) sum += c.error * c.error;
     EXPECT_NEAR(std::sqrt(sum / 3000.0), ct_r.rms_error, 1e-15);
+  }
+}
+
+// Fig. 11 against MuJoCo built from the same config (a plant the controller's model was not
+// derived from), with the controller's model off by -10 % and +10 % in every mass and inertia
+// (controller.model_scale): computed torque still tracks at least 5x better than kinematic.
+TEST(ClosedLoop, ComputedTorqueStaysFiveTimesBetterOnMujocoWithModelError) {
+  const model::Mechanism m = test::rig();
+  const ControllerConfig exact = loadControllerConfig(PKM_RIG_CONFIG, m);
+  ClosedLoopOptions opt;
+  opt.duration = 3.0;
+  opt.seed = 1;
+  opt.plant = sim::PlantKind::kMujoco;
+  opt.record_trace = false;
+  for (double f : {1.0, 2.0}) {
+    const Trajectory tr = demoCircle(f, opt.duration);
+    const ClosedLoopResult kin_r = runClosedLoop(m, ControllerKind::kKinematic, exact, tr, opt);
+    EXPECT_EQ(kin_r.plant_status, kin::Status::kOk);
+    for (double scale : {0.9, 1.0, 1.1}) {
+      ControllerConfig cfg = exact;
+      cfg.model_scale = {scale, scale};
+      const ClosedLoopResult ct_r = runClosedLoop(m, ControllerKind::kComputedTorque, cfg, tr, opt);
+      EXPECT_EQ(ct_r.plant_status, kin::Status::kOk);
+      EXPECT_EQ(ct_r.cycles, 3000);
+      EXPECT_EQ(failedCycles(ct_r), 0);
+      EXPECT_LE(5.0 * ct_r.rms_error, kin_r.rms_error)
+          << "f = " << f << " Hz, model x" << scale << ": computed torque " << ct_r.rms_error
+          << " m, kinematic " << kin_r.rms_error << " m";
+      std::printf("  f = %.0f Hz, model x%.1f: kinematic %.3f mm, computed torque %.3f mm\n", f,
+                  scale, kin_r.rms_error * 1e3, ct_r.rms_error * 1e3);
+    }
+  }
+}
+
+// The scale reaches the computed-torque law's model only: its torque is linear in the
+// inertial parameters (tau = M (a + K e) + C v with M, C linear in them, no friction
+// feedforward, no preload, no limit active), so scaling every mass and inertia by s scales
+// the torque by s; the kinematic law has no model and does not change.
+TEST(ClosedLoop, ModelScaleScalesTheComputedTorqueModelOnly) {
+  const model::Mechanism m = test::rig();
+  ControllerConfig cfg = loadControllerConfig(PKM_RIG_CONFIG, m);
+  ControllerConfig scaled = cfg;
+  scaled.model_scale = {1.1, 1.1};
+  const kin::Geometry g = kin::Geometry::fromMechanism(m);
+  const Eigen::Vector2d X(0.31, 0.02);
+  kin::JointVector q;
+  ASSERT_EQ(kin::inverseKinematics(g, X, g.branch, q), kin::Status::kOk);
+  kin::ActuatorVector qa(3);
+  for (int k = 0; k < 3; ++k) qa(k) = q(g.actuated[static_cast<std::size_t>(k)]);
+  TrajectorySample ref;
+  ref.p = {0.312, 0.019};
+  ref.v = {0.1, -0.05};
+  ref.a = {0.5, 0.8};
+  for (ControllerKind kind : {ControllerKind::kComputedTorque, ControllerKind::kKinematic}) {
+    ControlStep a(m, kind, cfg), b(m, kind, scaled);
+    ASSERT_EQ(a.reset(qa, X), Status::kOk);
+    ASSERT_EQ(b.reset(qa, X), Status::kOk);
+    kin::ActuatorVector ta, tb;
+    ASSERT_EQ(a.step(qa, ref, ta), Status::kOk);
+    ASSERT_EQ(b.step(qa, ref, tb), Status::kOk);
+    ASSERT_GT(ta.norm(), 1e-3);
+    const double s = kind == ControllerKind::kComputedTorque ? 1.1 : 1.0;
+    EXPECT_LT((tb - s * ta).norm(), 1e-12 * ta.norm()) << toString(kind);
   }
 }
 

@@ -91,12 +91,31 @@ TEST(CliTrack, TheFourChainVariantTracksWithFourDrives) {
   EXPECT_LT(ct, 0.5e-3);
 }
 
+// --plant mujoco: the controllers against MuJoCo built from the same config, not the model
+// they were designed on; the Fig. 11 claim holds there too.
+TEST(CliTrack, TheMujocoPlantTracksTheDemoCircle) {
+  const json j = runJson("--compare --plant mujoco --frequency 1 --duration 3 --seed 1");
+  EXPECT_EQ(j["plant"], "mujoco");
+  ASSERT_EQ(j["runs"].size(), 2u);
+  const json& kin_run = j["runs"][0];
+  const json& ct_run = j["runs"][1];
+  EXPECT_EQ(kin_run["controller"], "kinematic");
+  EXPECT_EQ(ct_run["controller"], "computed-torque");
+  for (const json* r : {&kin_run, &ct_run}) {
+    EXPECT_EQ((*r)["plant_status"], "ok");
+    EXPECT_EQ((*r)["cycles"], 3000);
+  }
+  EXPECT_LT(ct_run["rms_error"].get<double>(), 0.5e-3);
+  EXPECT_LE(5.0 * ct_run["rms_error"].get<double>(), kin_run["rms_error"].get<double>());
+}
+
 TEST(CliTrack, BadInputIsOneClearLine) {
   expectCleanError("--config " + kRig + " --controller fuzzy", 2, "unknown controller 'fuzzy'");
   expectCleanError("--config " + kRig + " --trajectory spiral", 2, "unknown --trajectory");
   expectCleanError("--config " + kRig + " --radius 0.25 --duration 2", 1, "trajectory rejected");
   expectCleanError("--config " + kRig + " --compare --controller pd", 2, "exclude each other");
   expectCleanError("--config " + kRig + " --center 0.3", 2, "--center needs two values");
+  expectCleanError("--config " + kRig + " --plant gazebo", 2, "--plant: unknown plant 'gazebo'");
 }
 
 }  // namespace

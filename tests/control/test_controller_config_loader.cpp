@@ -56,8 +56,11 @@ TEST(ControllerConfigLoader, ReadsEveryKey) {
               fk_step_tol: 1.0e-8}
   preload: {vector: [0.1, -0.2, 0.3], min_torque: 0.25, sign: -1}
   trajectory_check: {sample_period: 0.01, chain_margin: 0.1, min_singular_value: 2.0}
+  model_scale: {mass: 1.1, inertia: 0.9}
 )";
   const ControllerConfig c = parseControllerConfig(text, "c.yaml", mech());
+  EXPECT_EQ(c.model_scale.mass, 1.1);
+  EXPECT_EQ(c.model_scale.inertia, 0.9);
   EXPECT_EQ(c.period, 0.002);
   EXPECT_EQ(c.estimator.period, 0.002);
   EXPECT_EQ(c.kinematic.k, 11.0);
@@ -87,6 +90,10 @@ TEST(ControllerConfigLoader, ErrorsNameFileLineAndKey) {
             "c.yaml:13: controller.kinematic.k: must be positive, got -1.0");
   EXPECT_EQ(errorOf(base + "controller:\n  gains: 3\n"),
             "c.yaml:13: controller.gains: unknown key");
+  EXPECT_EQ(errorOf(base + "controller:\n  model_scale: {mass: 0}\n"),
+            "c.yaml:13: controller.model_scale.mass: must be positive, got 0");
+  EXPECT_EQ(errorOf(base + "controller:\n  model_scale: {length: 1.1}\n"),
+            "c.yaml:13: controller.model_scale.length: unknown key");
   EXPECT_EQ(errorOf(base + "controller:\n  pd: {kp: fast}\n"),
             "c.yaml:13: controller.pd.kp: expected a number, got 'fast'");
   EXPECT_EQ(errorOf(base + "controller:\n  preload: {vector: [1, 2]}\n"),

@@ -144,6 +144,44 @@ TEST(CliSimulate, HoldsEachTorqueRowUntilTheNext) {
   EXPECT_GT(std::hypot(csv.rows.back()[3], csv.rows.back()[4]), 1e-4);
 }
 
+// --plant mujoco: MuJoCo built from the same config traces the same open-loop path as the
+// default plant (tests/sim/test_mujoco_plant.cpp measures the tolerance at the library level).
+TEST(CliSimulate, TheMujocoPlantTracesTheModelsPath) {
+  const std::string torques = tempPath("profile.csv");
+  std::string rows = "t,tau1,tau2,tau3\n";
+  for (int k = 0; k < 50; ++k) {  // a new row every 10 ms
+    const double t = 0.01 * k;
+    char buf[160];
+    std::snprintf(buf, sizeof buf, "%.3f,%.6f,%.6f,%.6f\n", t, 0.4 * std::sin(6.0 * t),
+                  -0.3 * std::cos(10.0 * t + 0.3), 0.25 * std::sin(14.0 * t + 1.0));
+    rows += buf;
+  }
+  writeFile(torques, rows);
+  Csv runs[2];
+  const char* plants[2] = {"model", "mujoco"};
+  for (int p = 0; p < 2; ++p) {
+    const std::string out = tempPath(std::string("plant_") + plants[p] + ".csv");
+    const auto r = test::runCommand(
+        kPkm + " simulate --config " + kRig + " --initial 0.30,0.02,0.2,0.1 --torques " + torques +
+        " --dt 0.001 --duration 0.5 --plant " + plants[p] + " --out " + out);
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    runs[p] = readCsvFile(out);
+  }
+  EXPECT_EQ(runs[0].header, runs[1].header);
+  ASSERT_EQ(runs[0].rows.size(), 501u);
+  ASSERT_EQ(runs[1].rows.size(), 501u);
+  double dev = 0.0, travel = 0.0;
+  for (std::size_t k = 0; k < runs[0].rows.size(); ++k) {
+    const auto &a = runs[0].rows[k], &b = runs[1].rows[k];
+    EXPECT_DOUBLE_EQ(a[0], b[0]);
+    dev = std::max(dev, std::hypot(a[1] - b[1], a[2] - b[2]));
+    travel = std::max(travel, std::hypot(a[1] - 0.30, a[2] - 0.02));
+  }
+  std::printf("  |X_mujoco - X_model| <= %.3g m over 0.5 s (travel %.3g m)\n", dev, travel);
+  EXPECT_GT(travel, 0.05);
+  EXPECT_LT(dev, 5e-6);
+}
+
 TEST(CliSimulate, WritesToStdout) {
   const std::string torques = tempPath("one.csv");
   writeFile(torques, "0,0.1,0,0\n0.003,0.1,0,0\n");
@@ -180,6 +218,10 @@ TEST(CliSimulate, BadInputIsOneLineAndNonZero) {
   expectCleanError(
       base + " --initial 0.3,0,0,0 --torques " + good + " --dt 0.001 --integrator euler", 2,
       "--integrator");
+  expectCleanError(base + " --initial 0.3,0,0,0 --torques " + good + " --dt 0.001 --plant ode", 2,
+                   "--plant: unknown plant 'ode'");
+  expectCleanError(base + " --initial 0.3,0,0,0 --torques " + good + " --dt 0.00105 --plant mujoco",
+                   1, "whole number of MuJoCo timesteps");
 }
 
 }  // namespace

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <deque>
+#include <memory>
 #include <stdexcept>
 
 #include "pkm/control/trajectory_check.hpp"
@@ -29,8 +30,8 @@ ClosedLoopResult runClosedLoop(const model::Mechanism& m, ControllerKind kind,
   po.encoders.quantise = options.quantise;
   po.encoders.noise_stddev = options.encoder_noise;
   po.encoders.seed = options.seed;
-  sim::Plant plant;
-  plant.configure(m, po);
+  const std::unique_ptr<sim::PlantInterface> plant_ptr = sim::makePlant(options.plant, m, po);
+  sim::PlantInterface& plant = *plant_ptr;
   const TrajectorySample start = trajectory.sample(0.0);
   if (plant.reset(start.p, start.v) != kin::Status::kOk) {
     throw std::invalid_argument("the plant cannot start at the trajectory's first point");

@@ -33,13 +33,26 @@ const char* toString(ControllerKind kind) {
   return "?";
 }
 
+model::Mechanism scaledMechanism(const model::Mechanism& m, const ModelScale& scale) {
+  model::Mechanism s = m;
+  for (model::Chain& c : s.chains) {
+    for (model::Link* l : {&c.proximal, &c.distal}) {
+      l->mass *= scale.mass;
+      l->inertia *= scale.inertia;
+    }
+  }
+  s.end_effector.mass *= scale.mass;
+  for (model::Drive& d : s.drives) d.rotor_inertia *= scale.inertia;
+  return s;
+}
+
 ControlStep::ControlStep(const model::Mechanism& m, ControllerKind kind,
                          const ControllerConfig& cfg)
     : kind_(kind),
       estimator_(kin::Geometry::fromMechanism(m), withPeriod(cfg.estimator, cfg.period)),
       kinematic_(cfg.kinematic),
       pd_(kin::Geometry::fromMechanism(m), cfg.pd),
-      computed_torque_(m, cfg.computed_torque),
+      computed_torque_(scaledMechanism(m, cfg.model_scale), cfg.computed_torque),
       distributor_(TorqueDistributor::driveLimits(m), cfg.preload) {
   tau_motion_.setZero(static_cast<Eigen::Index>(m.actuated.size()));
 }

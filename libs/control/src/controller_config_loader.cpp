@@ -25,8 +25,8 @@ ControllerConfig build(const YAML::Node& root, const std::string& file, const mo
   if (!root.IsMap()) top.fail("expected a mapping at the top level");
   const Field c = top.child("controller");
   if (!c.defined()) return cfg;
-  c.rejectUnknownKeys(
-      {"period", "kinematic", "pd", "computed_torque", "estimator", "preload", "trajectory_check"});
+  c.rejectUnknownKeys({"period", "kinematic", "pd", "computed_torque", "estimator", "preload",
+                       "trajectory_check", "model_scale"});
   if (const Field f = c.child("period"); f.defined()) {
     cfg.period = f.positive();
     if (cfg.period > 0.1) f.fail("a control period above 0.1 s is not supported");
@@ -99,6 +99,11 @@ ControllerConfig build(const YAML::Node& root, const std::string& file, const mo
         f.defined() && cfg.trajectory.chain_margin >= 1.0) {
       f.fail("must be below 1 (it bounds |sin(phi_i - theta_i)|)");
     }
+  }
+  if (const Field s = c.child("model_scale"); s.defined()) {
+    s.rejectUnknownKeys({"mass", "inertia"});
+    optionalPositive(s, "mass", cfg.model_scale.mass);
+    optionalPositive(s, "inertia", cfg.model_scale.inertia);
   }
   cfg.estimator.period = cfg.period;
   return cfg;

@@ -18,6 +18,7 @@
 #include "pkm/control/trajectory.hpp"
 #include "pkm/model/mechanism.hpp"
 #include "pkm/sim/plant.hpp"
+#include "pkm/sim/plant_interface.hpp"
 
 namespace pkm::ctl {
 
@@ -30,6 +31,7 @@ struct ClosedLoopOptions {
   int substeps = 4;              ///< plant RK4 substeps per period
   bool check_trajectory = true;  ///< reject a trajectory that fails checkTrajectory
   bool record_trace = true;
+  sim::PlantKind plant = sim::PlantKind::kModel;  ///< the project's model or MuJoCo
 };
 
 struct ClosedLoopSample {

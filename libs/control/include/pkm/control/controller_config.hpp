@@ -20,6 +20,7 @@
 #include "pkm/control/state_estimator.hpp"
 #include "pkm/control/torque_distribution.hpp"
 #include "pkm/control/trajectory_check.hpp"
+#include "pkm/model/mechanism.hpp"
 
 namespace pkm::ctl {
 
@@ -29,6 +30,18 @@ enum class ControllerKind { kKinematic, kJointPd, kComputedTorque };
 ControllerKind parseControllerKind(const std::string& name);
 const char* toString(ControllerKind kind);
 
+/// The controller's dynamic model (computed torque's M, C, rotor inertia) off the mechanism by
+/// these factors, to study model error: every link and end-effector mass times `mass`, every
+/// link inertia and reflected rotor inertia times `inertia`. The plant keeps the config's
+/// values; the kinematic and PD laws use no dynamics.
+struct ModelScale {
+  double mass = 1.0;
+  double inertia = 1.0;
+};
+
+/// The mechanism with its masses and inertias scaled (configuration time).
+model::Mechanism scaledMechanism(const model::Mechanism& m, const ModelScale& scale);
+
 struct ControllerConfig {
   double period = 1e-3;  ///< s, the control cycle
   KinematicGains kinematic;
@@ -37,6 +50,7 @@ struct ControllerConfig {
   EstimatorConfig estimator;  ///< its period is overwritten by `period`
   PreloadConfig preload;
   TrajectoryLimits trajectory;
+  ModelScale model_scale;  ///< `model_scale: {mass, inertia}`, 1 = the mechanism's own
 };
 
 }  // namespace pkm::ctl
