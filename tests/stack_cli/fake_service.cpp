@@ -47,6 +47,7 @@ int main(int argc, char** argv) {
   bool lockstep = false;
   long long cycles = 0;
   std::string rt_priority = "0";
+  std::string plant;  // the sim gateway's --plant
   bool have_config = false;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
@@ -65,6 +66,8 @@ int main(int argc, char** argv) {
       cycles = std::atoll(argv[++i]);
     } else if (i + 1 < argc && a == "--rt-priority") {
       rt_priority = argv[++i];
+    } else if (i + 1 < argc && a == "--plant" && role == "gateway") {
+      plant = argv[++i];
     } else {
       std::cerr << "fake " << role << ": unknown argument " << a << "\n";
       return 1;
@@ -96,6 +99,7 @@ int main(int argc, char** argv) {
               o.participant_profile.empty() ? "(default)" : o.participant_profile.c_str());
   std::fflush(stdout);
   std::fprintf(stderr, "fake %s: a line on stderr\n", role.c_str());
+  if (!plant.empty()) std::printf("fake %s: plant %s\n", role.c_str(), plant.c_str());
 
   std::unique_ptr<pkm::test::FakeGateway> gateway;
   std::unique_ptr<pkm::test::FakeEstimator> estimator;

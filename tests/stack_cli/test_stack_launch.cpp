@@ -241,6 +241,19 @@ TEST(StackLaunch, CyclesAndLockstepArePassedOnAndTheGatewaysEndStopsTheStack) {
   expectAllGone(fake.servicePids());
 }
 
+// --plant reaches the sim gateway, and only the gateway.
+TEST(StackLaunch, ThePlantIsPassedToTheGateway) {
+  FakeInstall fake;
+  test::Child launch(fake.launch({"--lockstep", "--cycles", "30", "--plant", "mujoco"}),
+                     fake.env());
+  const int status = launch.wait(kSafety);
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 0) << launch.out() << launch.err();
+  EXPECT_NE(launch.out().find("[gateway] fake gateway: plant mujoco"), std::string::npos)
+      << launch.out();
+  expectAllGone(fake.servicePids());
+}
+
 // --dds-participant reaches every service, and pkm's own observer uses it too: in a profiles
 // file whose participant profile has another name (and no pkm_participant), the stack comes
 // up only if every participant, the observer included, asks for that name.
@@ -369,6 +382,8 @@ TEST(StackLaunch, ErrorsBeforeAnythingStarts) {
                    "/nonexistent/pkm-sim-gateway");
   expectCleanError(run("sim --config /nonexistent.yaml"), 1,
                    "/nonexistent.yaml: config file not found");
+  expectCleanError(run("sim --plant ode"), 2, "--plant: unknown plant 'ode'");
+  expectCleanError(run("can-sim --plant mujoco"), 2, "--plant goes with sim");
 }
 
 }  // namespace
