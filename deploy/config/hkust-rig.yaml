@@ -46,3 +46,6 @@ controller:
   preload: {min_torque: 0.0, sign: 1}  # N m: internal-force preload in null(G) (eq. 4), 0 = off;
                                        # optional `vector: [v1, v2, v3]` is projected each cycle
   trajectory_check: {sample_period: 0.002, chain_margin: 0.05, min_singular_value: 1.0}  # s, |sin(phi_i - theta_i)|, rad/m
+  # model_scale: {mass: 1.0, inertia: 1.0}  # the computed-torque law's model off the mechanism:
+  #   link and end-effector masses x mass, link and rotor inertias x inertia (model error
+  #   studies, docs/fig11/make_fig11_mujoco.sh); the plant keeps the values above

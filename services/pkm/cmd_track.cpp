@@ -260,6 +260,7 @@ int runTrack(const std::vector<std::string>& argv) {
     out["period"] = cfg.period;
     out["latency_cycles"] = opt.latency_cycles;
     out["plant"] = sim::toString(opt.plant);
+    out["model_scale"] = {{"mass", cfg.model_scale.mass}, {"inertia", cfg.model_scale.inertia}};
     printJson(out);
     return plant_ok ? 0 : 1;
   }
@@ -268,6 +269,10 @@ int runTrack(const std::vector<std::string>& argv) {
               setup.description.c_str(), opt.duration, cfg.period, opt.latency_cycles,
               opt.quantise ? "quantised" : "ideal", static_cast<unsigned long long>(opt.seed),
               sim::toString(opt.plant));
+  if (cfg.model_scale.mass != 1.0 || cfg.model_scale.inertia != 1.0) {
+    std::printf("  the computed-torque model's masses x %.3g, inertias x %.3g (model_scale)\n",
+                cfg.model_scale.mass, cfg.model_scale.inertia);
+  }
   // Bandwidth class of each controller at the start point.
   const dyn::InertialModel model = dyn::InertialModel::fromMechanism(m);
   const Eigen::Vector2d X0 = setup.trajectory.sample(0.0).p;
