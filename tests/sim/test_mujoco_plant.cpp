@@ -233,6 +233,38 @@ TEST(MujocoPlant, RejectsBadCommandsAndMechanisms) {
   EXPECT_THROW(mj.configure(test::rig(), o), std::invalid_argument);
 }
 
+TEST(MujocoPlant, AFailedStepLeavesTheStateAtTheStartOfThePeriod) {
+  // Absurd torques without limits: MuJoCo's acceleration overflows (it resets mjData) or it
+  // refuses the control; the plant reports it and puts the state back, every time.
+  PlantOptions o;
+  o.torque_limits = false;
+  MujocoPlant mj;
+  mj.configure(test::rig(), o);
+  ASSERT_EQ(mj.reset({0.30, 0.02}, {0.2, 0.1}), Status::kOk);
+  kin::ActuatorVector tau(3);
+  tau << 0.1, 0.0, -0.1;
+  ASSERT_EQ(mj.step(tau), Status::kOk);
+  const PlantState before = mj.state();
+  kin::ActuatorVector huge(3), overflow(3);
+  huge << 1e9, -1e9, 1e9;            // accelerations beyond MuJoCo's 1e10
+  overflow << 1e300, -1e300, 1e300;  // a control beyond 1e10, which MuJoCo would zero
+  for (int attempt = 0; attempt < 4; ++attempt) {
+    EXPECT_EQ(mj.step(attempt % 2 == 0 ? huge : overflow), Status::kSingular)
+        << "attempt " << attempt;
+    EXPECT_EQ(mj.state().cycle, before.cycle);
+    EXPECT_EQ(mj.state().q, before.q);
+    EXPECT_EQ(mj.state().X, before.X);
+  }
+  // And it goes on from there as if the failed periods had not happened.
+  MujocoPlant ref;
+  ref.configure(test::rig(), o);
+  ASSERT_EQ(ref.reset({0.30, 0.02}, {0.2, 0.1}), Status::kOk);
+  ASSERT_EQ(ref.step(tau), Status::kOk);
+  ASSERT_EQ(ref.step(tau), Status::kOk);
+  ASSERT_EQ(mj.step(tau), Status::kOk);
+  EXPECT_LT((mj.state().X - ref.state().X).norm(), 1e-12);
+}
+
 TEST(MujocoPlant, MakePlantPicksTheBackend) {
   EXPECT_EQ(parsePlantKind("model"), PlantKind::kModel);
   EXPECT_EQ(parsePlantKind("mujoco"), PlantKind::kMujoco);

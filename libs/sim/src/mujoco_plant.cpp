@@ -326,7 +326,10 @@ Status MujocoPlant::step(const kin::ActuatorVector& tau_cmd) {
   const PlantState saved = state_;
   const double w_fric_saved = w_fric_;
   const double time_saved = d_->time;
-  const int bad_before = d_->warning[mjWARN_BADQACC].number;
+  // MuJoCo counts what it refuses in mjData::warning: a control beyond mjMAXVAL (it zeroes
+  // it), a bad position, velocity or acceleration (it resets mjData), a singular inertia, a
+  // full constraint buffer. Zeroed every period so that each failure is seen.
+  for (mjWarningStat& w : d_->warning) w.number = 0;
 
   if (options_.torque_limits) {
     state_.saturated = drives_.clamp(tau_cmd, state_.tau_applied);
@@ -349,17 +352,22 @@ Status MujocoPlant::step(const kin::ActuatorVector& tau_cmd) {
       }
     }
     w_fric_ += p * m_->opt.timestep;
-    ok = d_->warning[mjWARN_BADQACC].number == bad_before;
+    for (const int w : {mjWARN_INERTIA, mjWARN_CNSTRFULL, mjWARN_BADQPOS, mjWARN_BADQVEL,
+                        mjWARN_BADQACC, mjWARN_BADCTRL}) {
+      ok = ok && d_->warning[w].number == 0;
+    }
   }
-  for (int j = 0; j < m_->nq && ok; ++j) ok = std::isfinite(d_->qpos[j]);
+  for (int j = 0; j < m_->nv && ok; ++j)
+    ok = std::isfinite(d_->qpos[j]) && std::isfinite(d_->qvel[j]);
   if (!ok) {
-    // MuJoCo has reset mjData on the bad acceleration: put the start of the period back.
+    // MuJoCo may have reset mjData: put the start of the period back.
     state_ = saved;
     w_fric_ = w_fric_saved;
     writeJoints(saved.q, saved.qd);
     d_->time = time_saved;
     for (int k = 0; k < g.num_actuated; ++k) d_->ctrl[k] = saved.tau_applied(k);
-    mj_forward(m_, d_);
+    for (mjWarningStat& w : d_->warning) w.number = 0;
+    mj_forward(m_, d_);  // the derived quantities at the restored state
     return Status::kSingular;
   }
   state_.cycle = saved.cycle + 1;

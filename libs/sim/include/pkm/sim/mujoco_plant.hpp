@@ -53,8 +53,9 @@ class MujocoPlant final : public PlantInterface {
   void configure(const model::Mechanism& mechanism, const PlantOptions& options = {});
 
   kin::Status reset(const Eigen::Vector2d& X, const Eigen::Vector2d& X_d) override;
-  /// kSingular when MuJoCo reports a bad acceleration (its warning counter), kInvalidInput on a
-  /// wrongly sized or non-finite command; the state is then left at the start of the period.
+  /// kSingular when MuJoCo refuses the step (its warning counters: a command beyond 1e10, a
+  /// bad position, velocity or acceleration, a singular inertia), kInvalidInput on a wrongly
+  /// sized or non-finite command; the state is then left at the start of the period.
   kin::Status step(const kin::ActuatorVector& tau_cmd) override;
 
   /// Theta and Theta_d from MuJoCo's joints (phi_i = theta_i + elbow angle), X and X_d from
