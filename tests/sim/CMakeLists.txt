@@ -22,5 +22,6 @@ target_include_directories(test_mujoco_plant PRIVATE ${PROJECT_SOURCE_DIR}/tests
 target_link_libraries(test_mujoco_plant PRIVATE pkm::sim pkm::kinematics pkm::model
                                                 GTest::gtest_main pkm_warnings)
 target_compile_definitions(test_mujoco_plant PRIVATE
-                           PKM_RIG_CONFIG="${PROJECT_SOURCE_DIR}/deploy/config/hkust-rig.yaml")
+    PKM_RIG_CONFIG="${PROJECT_SOURCE_DIR}/deploy/config/hkust-rig.yaml"
+    PKM_FOUR_CHAIN_CONFIG="${PROJECT_SOURCE_DIR}/deploy/config/four-chain.yaml")
 pkm_unit_test(test_mujoco_plant)

@@ -31,10 +31,13 @@ model::Mechanism verticalRig() {
 }
 
 // A torque profile: a different sinusoid on each drive (N m), well inside the 5 N m limits.
-kin::ActuatorVector profile(double t) {
-  kin::ActuatorVector tau(3);
-  tau << 0.4 * std::sin(2.0 * 3.0 * t), -0.3 * std::cos(2.0 * 5.0 * t + 0.3),
-      0.25 * std::sin(2.0 * 7.0 * t + 1.0);
+kin::ActuatorVector profile(double t, int nu = 3) {
+  kin::ActuatorVector tau(nu);
+  tau.setZero();
+  tau(0) = 0.4 * std::sin(2.0 * 3.0 * t);
+  tau(1) = -0.3 * std::cos(2.0 * 5.0 * t + 0.3);
+  tau(2) = 0.25 * std::sin(2.0 * 7.0 * t + 1.0);
+  if (nu > 3) tau(3) = 0.2 * std::cos(2.0 * 4.0 * t - 0.5);
   return tau;
 }
 
@@ -58,8 +61,9 @@ PathDeviation comparePaths(const model::Mechanism& m, const PlantOptions& o,
   EXPECT_EQ(mj.reset(X0, V0), Status::kOk);
   PathDeviation d;
   for (int k = 0; k < periods; ++k) {
+    const int nu = static_cast<int>(m.actuated.size());
     const kin::ActuatorVector tau =
-        torques ? profile(k * o.period) : kin::ActuatorVector::Zero(3).eval();
+        torques ? profile(k * o.period, nu) : kin::ActuatorVector::Zero(nu).eval();
     EXPECT_EQ(model_plant.step(tau), Status::kOk);
     EXPECT_EQ(mj.step(tau), Status::kOk);
     const PlantState& a = model_plant.state();
@@ -159,6 +163,18 @@ TEST(MujocoPlant, DrivenMotionFollowsTheModelsPath) {
   EXPECT_LT(d.x, 3e-6);
   d = comparePaths(test::rig(), o, {0.30, 0.02}, {0.2, 0.1}, 1000, true);
   EXPECT_LT(d.x, 2e-4);
+}
+
+TEST(MujocoPlant, TheFourChainVariantFollowsTheModelsPath) {
+  // Two degrees of redundancy: three loop closures, four motors.
+  const model::Mechanism m = model::loadMechanism(PKM_FOUR_CHAIN_CONFIG);
+  ASSERT_EQ(m.numChains(), 4);
+  PlantOptions o;
+  o.friction = false;
+  PathDeviation d = comparePaths(m, o, {0.30, 0.02}, {0.2, 0.1}, 1000, true);
+  EXPECT_GT(d.travel, 0.05);
+  EXPECT_LT(d.x, 6e-6);
+  EXPECT_LT(d.closure, 1.5e-6);
 }
 
 TEST(MujocoPlant, PathDeviationShrinksWithTheConstraintTimeConstantSquared) {
