@@ -31,7 +31,9 @@ extern const char* const kAtlasHelp =
     "type (fold, pleat, umbrella, unstable), the forward-kinematics solution count across the\n"
     "actuator plane (two actuators) and log10 cond(G^T) over the workspace per working mode.\n"
     "Without --actuated: the config's actuation and, when it has more than two actuators,\n"
-    "also its first two alone (the paper's Example 2; the rig with a drive lost).\n"
+    "also every subset with one actuator less (the degraded modes with one drive lost; for\n"
+    "the three-chain rig theta1,theta2 (the paper's Example 2), theta1,theta3 and\n"
+    "theta2,theta3), the subsets first, the full actuation last.\n"
     "  --branch  working modes to analyse, e.g. +1,-1,-1/-1,-1,-1 (default: all 2^N)\n"
     "  --grid    workspace grid nodes along the longer side (default 321)\n"
     "  --quiet   no progress bar on stderr\n"
@@ -555,7 +557,8 @@ std::vector<std::string> writePlots(const std::vector<Analysis>& analyses,
         save(fk, a.tag + "_fk_count.png");
       }
     } else {
-      if (many == nullptr) many = &a;
+      // The overview shows the full actuation (the most actuators; the last of them).
+      if (many == nullptr || a.g.num_actuated >= many->g.num_actuated) many = &a;
       const int count = static_cast<int>(a.atlas.condition_maps.size());
       const int cols = std::min(4, count);
       const int rows = (count + cols - 1) / cols;
@@ -676,9 +679,16 @@ int runAtlas(const std::vector<std::string>& argv) {
   if (args.has("actuated")) {
     actuations.push_back(base.withActuated(parseJointList(args.get("actuated"), base.num_chains)));
   } else {
+    // Every degraded mode with one drive lost (nu - 1 actuators), in the config's order with
+    // the last actuator dropped first: theta1,theta2 (Example 2) leads for the rig.
     if (base.num_actuated > 2) {
-      actuations.push_back(base.withActuated(
-          std::vector<int>{base.actuated[0], base.actuated[1]}));  // Example 2 / a drive lost
+      for (int lost = base.num_actuated - 1; lost >= 0; --lost) {
+        std::vector<int> subset;
+        for (int k = 0; k < base.num_actuated; ++k) {
+          if (k != lost) subset.push_back(base.actuated[static_cast<std::size_t>(k)]);
+        }
+        actuations.push_back(base.withActuated(subset));
+      }
     }
     actuations.push_back(base);
   }

@@ -12,9 +12,10 @@ pkm_unit_test(test_plot)
 
 # Runs the built `pkm` binary.
 add_executable(test_cli_atlas test_cli_atlas.cpp)
-target_link_libraries(test_cli_atlas PRIVATE nlohmann_json::nlohmann_json PkgConfig::CAIRO
-                                             GTest::gtest_main pkm_warnings)
+target_link_libraries(test_cli_atlas PRIVATE pkm::kinematics pkm::model nlohmann_json::nlohmann_json
+                                             PkgConfig::CAIRO GTest::gtest_main pkm_warnings)
 target_compile_definitions(test_cli_atlas PRIVATE PKM_BINARY="$<TARGET_FILE:pkm>"
-                           PKM_RIG_CONFIG="${PROJECT_SOURCE_DIR}/deploy/config/hkust-rig.yaml")
+                           PKM_RIG_CONFIG="${PROJECT_SOURCE_DIR}/deploy/config/hkust-rig.yaml"
+    PKM_FOUR_CHAIN_CONFIG="${PROJECT_SOURCE_DIR}/deploy/config/four-chain.yaml")
 add_dependencies(test_cli_atlas pkm)
 gtest_discover_tests(test_cli_atlas PROPERTIES LABELS cli)
