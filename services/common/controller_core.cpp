@@ -6,21 +6,59 @@
 
 namespace pkm::svc {
 
+namespace {
+
+// The degraded sets built at configure time, largest first, each in the order of m.actuated
+// (the supervisor's active_joints keep that order): every subset of at least two drives for
+// nu <= kAllSubsetsUpTo (the four-chain rig: 4 with one drive lost, 6 with two), else those
+// with one or two drives lost (nu = 8: 36 sets instead of 246).
+constexpr std::size_t kAllSubsetsUpTo = 5;
+
+std::vector<std::vector<std::size_t>> degradedSubsets(std::size_t nu) {
+  std::vector<std::vector<std::size_t>> out;
+  if (nu < 3) return out;
+  const std::size_t smallest = nu <= kAllSubsetsUpTo ? 2 : std::max<std::size_t>(2, nu - 2);
+  for (std::size_t size = nu - 1; size >= smallest; --size) {
+    for (unsigned mask = (1U << nu) - 1; mask > 0; --mask) {
+      if (static_cast<std::size_t>(__builtin_popcount(mask)) != size) continue;
+      std::vector<std::size_t> keep;
+      for (std::size_t k = 0; k < nu; ++k) {
+        if ((mask >> (nu - 1 - k)) & 1U) keep.push_back(k);
+      }
+      out.push_back(std::move(keep));
+    }
+  }
+  return out;
+}
+
+}  // namespace
+
 ControllerCore::ControllerCore(const model::Mechanism& m, ctl::ControllerKind kind,
                                const ctl::ControllerConfig& cfg)
     : m_(m), kind_(kind) {
-  actuations_.reserve(m.actuated.size() + 1);
+  const std::vector<std::vector<std::size_t>> subsets = degradedSubsets(m.actuated.size());
+  actuations_.reserve(subsets.size() + 1);
   actuations_.push_back({m.actuated, std::make_unique<ctl::ControlStep>(m, kind, cfg)});
-  if (m.actuated.size() > 2) {
-    for (std::size_t lost = 0; lost < m.actuated.size(); ++lost) {
-      model::Mechanism d = m;
-      d.actuated.erase(d.actuated.begin() + static_cast<long>(lost));
-      d.drives.clear();
-      for (const auto& drive : m.drives) {
-        if (drive.joint != m.actuated[lost]) d.drives.push_back(drive);
+  // Every degraded set the supervisor may switch to (any drives lost, at least two left:
+  // supervisor_core.hpp): one drive lost leaves a redundant set (nu >= 4) or the exactly
+  // actuated pair of Example 2; two or more lost (nu >= 4) the smaller sets down to a pair.
+  for (const std::vector<std::size_t>& keep : subsets) {
+    model::Mechanism d = m;
+    d.actuated.clear();
+    d.drives.clear();
+    ctl::ControllerConfig c = cfg;
+    if (cfg.preload.v.size() != 0) c.preload.v.resize(static_cast<Eigen::Index>(keep.size()));
+    for (std::size_t i = 0; i < keep.size(); ++i) {
+      const int joint = m.actuated[keep[i]];
+      d.actuated.push_back(joint);
+      if (const model::Drive* drive = m.driveFor(joint)) d.drives.push_back(*drive);
+      // The preload vector's entries of the remaining drives (projected onto their null(G)).
+      if (cfg.preload.v.size() != 0) {
+        c.preload.v(static_cast<Eigen::Index>(i)) =
+            cfg.preload.v(static_cast<Eigen::Index>(keep[i]));
       }
-      actuations_.push_back({d.actuated, std::make_unique<ctl::ControlStep>(d, kind, cfg)});
     }
+    actuations_.push_back({d.actuated, std::make_unique<ctl::ControlStep>(d, kind, c)});
   }
   active_ = &actuations_.front();
   nu_ = static_cast<int>(m.actuated.size());
@@ -58,13 +96,23 @@ SupervisorUpdate ControllerCore::onSupervisor(const SupervisorSample& s) noexcep
   const auto same = [&](const std::vector<int>& joints) {
     return std::equal(joints.begin(), joints.end(), s.active_joints.begin(), s.active_joints.end());
   };
-  if (!s.active_joints.empty() && !same(active_->joints)) {
+  if (!s.active_joints.empty() && (unsupported_ || !same(active_->joints))) {
     const auto it = std::find_if(actuations_.begin(), actuations_.end(),
                                  [&](const Actuation& a) { return same(a.joints); });
     if (it != actuations_.end()) {
       active_ = &*it;
+      unsupported_ = false;
+      result = SupervisorUpdate::kActuationChanged;
+    } else if (s.active_joints.size() >= 2 &&
+               std::all_of(s.active_joints.begin(), s.active_joints.end(), [&](int j) {
+                 return std::find(m_.actuated.begin(), m_.actuated.end(), j) != m_.actuated.end();
+               })) {
+      // A set of the mechanism's drives that was not built (nu > kAllSubsetsUpTo, more than
+      // two lost): no torque rather than a distribution over drives that are gone.
+      unsupported_ = true;
       result = SupervisorUpdate::kActuationChanged;
     }
+    // Anything else (joints that are not actuated) is malformed: ignored.
   }
   if (mode_ == Mode::kHold && previous != Mode::kHold) holdHere();
   return result;
@@ -124,7 +172,10 @@ ControllerCycle ControllerCore::cycle(const ControllerEstimate& e,
     }
   }
   tau.setZero(nu_);
-  if (!out.zero_torque) {
+  if (!out.zero_torque && unsupported_) {
+    out.status = ctl::Status::kInvalidInput;
+    out.no_torque = true;
+  } else if (!out.zero_torque) {
     ctl::ControlStep& step = *active_->step;
     out.status = ctl::exactState(step.geometry(), X_now_, e.X_dot, state_);
     if (out.status == ctl::Status::kOk) out.status = step.control(state_, ref, tau_active_);

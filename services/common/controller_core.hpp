@@ -5,8 +5,13 @@
 // command zero torque. Its cycle is ctl::ControlStep::control (kinematic §4.1, joint PD
 // Fig. 9 or computed torque eq. 15-16, then the distribution with preload in null(G), eq. 4)
 // on the estimator's end-effector state completed by ctl::exactState. In DEGRADED mode it
-// distributes over the remaining drives: a ControlStep for the full set and for each set with
-// one drive lost is built at configure time, so that switching allocates nothing.
+// distributes over the remaining drives: a ControlStep for the full set and for every set the
+// supervisor may leave (any drives lost, at least two left; for more than five drives, one or
+// two lost) is built at configure time, so that switching allocates nothing. With two left
+// (exact actuation, paper Example 2) there is no null space: no preload, and near the pair's
+// singular curve (det G^T -> 0) the torque for a given force grows without bound until the
+// drive limits saturate it; the supervisor holds before (sigma_min(G^T) < sigma_hold) and
+// rejects a trajectory that crosses the curve.
 //
 // accept(), onSupervisor() and cycle() are the real-time path: they do not allocate and do not
 // throw, except when a newly accepted trajectory's plan is built in cycle() (an event).
@@ -118,6 +123,7 @@ class ControllerCore {
   Eigen::Vector2d last_err_ = Eigen::Vector2d::Zero();
   Mode mode_ = Mode::kInit;
   bool have_supervisor_ = false, started_ = false, has_last_ = false;
+  bool unsupported_ = false;  ///< the supervisor's active set was not built: no torque
   std::uint32_t accepted_id_ = 0, running_id_ = 0, finished_id_ = 0;
   long long plan_t0_ns_ = 0;
   double sum_sq_ = 0.0, max_err_ = 0.0;

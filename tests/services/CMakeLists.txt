@@ -16,12 +16,13 @@ add_dependencies(pkm_unit_tests test_gateway_node)
 
 # The pure cycle cores of the supervisor, controller and estimator, in-process (no DDS).
 add_executable(test_service_cores test_supervisor_core.cpp test_controller_core.cpp
-                                  test_estimator_core.cpp)
+                                  test_estimator_core.cpp test_four_chain_cores.cpp)
 target_include_directories(test_service_cores PRIVATE ${PROJECT_SOURCE_DIR}/tests/common)
 target_link_libraries(test_service_cores PRIVATE pkm::service_cores pkm::control_config
                                                  pkm::singularity GTest::gtest_main pkm_warnings)
 target_compile_definitions(test_service_cores PRIVATE
-                           PKM_RIG_CONFIG="${PROJECT_SOURCE_DIR}/deploy/config/hkust-rig.yaml")
+    PKM_RIG_CONFIG="${PROJECT_SOURCE_DIR}/deploy/config/hkust-rig.yaml"
+    PKM_FOUR_CHAIN_CONFIG="${PROJECT_SOURCE_DIR}/deploy/config/four-chain.yaml")
 pkm_unit_test(test_service_cores)
 
 # Their cycles do not allocate (the allocation guard of tests/control).
