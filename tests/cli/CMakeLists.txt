@@ -16,6 +16,8 @@ target_link_libraries(test_usage PRIVATE GTest::gtest_main pkm_warnings)
 set(pkm_usage_binaries pkm-sim-gateway pkm-drive-gateway pkm-drive-emulator pkm-estimator
                        pkm-controller pkm-supervisor)
 target_compile_definitions(test_usage PRIVATE
+    PKM_RIG_CONFIG="${PROJECT_SOURCE_DIR}/deploy/config/hkust-rig.yaml"
+    PKM_EXE="$<TARGET_FILE:pkm>"
     PKM_SIM_GATEWAY="$<TARGET_FILE:pkm-sim-gateway>"
     PKM_DRIVE_GATEWAY="$<TARGET_FILE:pkm-drive-gateway>"
     PKM_DRIVE_EMULATOR="$<TARGET_FILE:pkm-drive-emulator>"
@@ -35,5 +37,5 @@ if(PKM_BUILD_BENCH)  # bench/ is added after tests/: its targets are known at ge
     list(APPEND pkm_usage_binaries bench_canopen)
   endif()
 endif()
-add_dependencies(test_usage ${pkm_usage_binaries})
+add_dependencies(test_usage pkm ${pkm_usage_binaries})
 gtest_discover_tests(test_usage PROPERTIES LABELS cli)

@@ -5,9 +5,15 @@
 
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <fstream>
+#include <sstream>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "run_command.hpp"
@@ -99,6 +105,58 @@ TEST(Usage, EveryServiceRejectsAnUnknownOptionInOneLine) {
                      b.name + ": --domain: '999' is not a domain id 0..232" + see);
     expectUsageError(b, "", b.name + ": missing required option --config FILE" + see);
   }
+}
+
+// A copy of the rig's config with edits (from -> to), in a file of this test's own.
+std::string editedRig(const std::string& name,
+                      const std::vector<std::pair<std::string, std::string>>& edits) {
+  std::ifstream in(PKM_RIG_CONFIG);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  std::string text = ss.str();
+  for (const auto& [from, to] : edits) {
+    const auto at = text.find(from);
+    EXPECT_NE(at, std::string::npos) << from;
+    if (at != std::string::npos) text.replace(at, from.size(), to);
+  }
+  const std::string path = "/tmp/pkm-usage-" + std::to_string(getpid()) + "-" + name;
+  std::ofstream(path) << text;
+  return path;
+}
+
+// A mechanism that cannot close anywhere, or whose actuation controls it nowhere: every service
+// and pkm refuse it at load time with one line naming the file and the reason (exit 1).
+TEST(Usage, EveryConsumerRefusesAnUnusableMechanismInOneLine) {
+  const std::string far =
+      editedRig("far.yaml", {{"base: [0.46, 0.155]    # A3", "base: [1.46, 0.155]    # A3"}});
+  // Chain 2 a twin of chain 1 (same base, links and working mode), theta1 and theta2 actuated
+  // (theta3's drive removed).
+  const std::string twin =
+      editedRig("twin.yaml",
+                {{"base: [0.46, -0.155]   # A2", "base: [0.0, 0.0]   # A2"},
+                 {"branch: -1", "branch: +1"},
+                 {"actuated: [theta1, theta2, theta3]", "actuated: [theta1, theta2]"},
+                 {"  - {joint: theta3, rotor_inertia: 1.0e-4, gear_ratio: 1.0, torque_limit: 5.0,\n"
+                  "     viscous_friction: 0.01, coulomb_friction: 0.02, encoder_counts: 20000}\n",
+                  ""}});
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {far, ": mechanism.chains: the chains cannot close anywhere: chains 1 and 3 cannot meet"},
+      {twin,
+       ": mechanism.actuated: actuating theta1,theta2 leaves the mechanism uncontrollable "
+       "everywhere"}};
+  std::vector<Binary> all = services();
+  all.push_back({"pkm", std::string(PKM_EXE) + " ik --x 0.3 --y 0.0"});
+  for (const auto& [file, reason] : cases) {
+    for (const auto& b : all) {
+      const auto r = run(b, "--config " + file + (b.name == "pkm" ? "" : " --domain 77"));
+      EXPECT_EQ(r.exit_code, 1) << b.name << " " << file << "\n" << r.out << r.err;
+      EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << b.name << "\n" << r.err;
+      EXPECT_NE(r.err.find(file + ":"), std::string::npos) << b.name << "\n" << r.err;
+      EXPECT_NE(r.err.find(reason), std::string::npos) << b.name << "\n" << r.err;
+    }
+  }
+  std::remove(far.c_str());
+  std::remove(twin.c_str());
 }
 
 TEST(Usage, EveryBenchAnswersHelp) {

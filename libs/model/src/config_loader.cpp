@@ -7,6 +7,7 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include "pkm/model/workspace_check.hpp"
 #include "pkm/model/yaml_field.hpp"
 
 namespace pkm::model {
@@ -126,6 +127,10 @@ Mechanism build(const YAML::Node& root, const std::string& file) {
       m.drives.push_back(drive);
     }
   }
+  // Can the chains close at all, and does the actuation control the mechanism somewhere?
+  const WorkspaceCheck wc = checkWorkspace(m);
+  if (wc.problem == WorkspaceCheck::Problem::kUncontrollable) act.fail(wc.reason);
+  if (wc.problem != WorkspaceCheck::Problem::kNone) chains.fail(wc.reason);
   return m;
 }
 

@@ -22,7 +22,9 @@ class ConfigError : public std::runtime_error {
   std::string key_;
 };
 
-/// Loads and validates the `mechanism:` and `drives:` sections of a YAML file.
+/// Loads and validates the `mechanism:` and `drives:` sections of a YAML file, including that
+/// the chains can close somewhere and the actuation controls the mechanism somewhere
+/// (workspace_check.hpp; reported at mechanism.chains / mechanism.actuated).
 /// Throws ConfigError naming the file, the (1-based) line and the key of the first problem.
 Mechanism loadMechanism(const std::string& path);
 
