@@ -4,7 +4,7 @@
 # with the same links and drive: ASSUMED (chosen to close over the demo circle, not measured).
 # On CAN, four drives at 1 kHz do not fit one 1 Mbit/s bus (1040 of 1000 bits worst case per
 # cycle: at most 961 Hz): the CAN gateway refuses it; run it at 800 Hz (controller period 1.25 ms)
-# or on two buses.
+# or on two buses. deploy/config/four-chain-can.yaml is this file at 800 Hz with the CAN drives.
 mechanism:
   name: hkust-rig-four-chain
   gravity: [0.0, 0.0]        # horizontal rig

@@ -1,4 +1,4 @@
-# pkm-drive-emulator: three CiA 402 drives on a CAN port driving the plant simulator.
+# pkm-drive-emulator: one CiA 402 drive per actuated joint on a CAN port, driving the plant simulator.
 add_library(pkm_drive_emulator_node STATIC drive_emulator.cpp emulator_control.cpp control_socket.cpp)
 target_include_directories(pkm_drive_emulator_node PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(pkm_drive_emulator_node PUBLIC pkm::canopen pkm::canopen_config pkm::sim pkm::model

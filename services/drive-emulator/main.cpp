@@ -1,4 +1,4 @@
-// pkm-drive-emulator: three CiA 402 drives on a CAN port (SocketCAN or the unix stand-in),
+// pkm-drive-emulator: one CiA 402 drive per actuated joint on a CAN port (SocketCAN or unix),
 // driving the plant simulator. Parse arguments and config, build the emulator, serve the bus.
 //   pkm-drive-emulator --config FILE [--transport socketcan:can0|unix:PATH] [--control PATH]
 //   pkm-drive-emulator --config FILE --control PATH --send "fault 2 0x2310"

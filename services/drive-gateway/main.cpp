@@ -12,8 +12,8 @@
 
 namespace {
 const pkm::svc::ServiceHelp kHelp{
-    "the gateway's topics over three CiA 402 drives on a CANopen bus (SocketCAN or the\n"
-    "unix stand-in)",
+    "the gateway's topics over CiA 402 drives (one per actuated joint) on a CANopen bus\n"
+    "(SocketCAN or the unix stand-in)",
     "",
     "  --transport SPEC       socketcan:IFACE or unix:PATH (default: can.transport of the\n"
     "                         config)\n"};

@@ -49,6 +49,7 @@ target_compile_definitions(test_drive_processes PRIVATE
     PKM_CONTROLLER="$<TARGET_FILE:pkm-controller>"
     PKM_SUPERVISOR="$<TARGET_FILE:pkm-supervisor>"
     PKM_FOUR_CHAIN_CONFIG="${PROJECT_SOURCE_DIR}/deploy/config/four-chain.yaml"
+    PKM_FOUR_CHAIN_CAN_CONFIG="${PROJECT_SOURCE_DIR}/deploy/config/four-chain-can.yaml"
     PKM_EXE="$<TARGET_FILE:pkm>")
 add_dependencies(test_drive_processes pkm-drive-gateway pkm-drive-emulator pkm-sim-gateway pkm-estimator
                                       pkm-controller pkm-supervisor pkm)

@@ -344,6 +344,71 @@ TEST(FourChainStack, TheLockstepDemoRunsWithFourDrives) {
   EXPECT_LT(rms, 0.5e-3) << report.dump(2);
 }
 
+// The four-chain variant through the CAN path (deploy/config/four-chain-can.yaml): pkm launch
+// can-sim with four emulated drives at 800 Hz, the most a round rate below the 961 Hz that four
+// drives allow on 1 Mbit/s. The bus budget by hand: SYNC (0 data bytes) 55 bits, RPDO (4) 95,
+// TPDO (8) 135 worst case with stuff bits: 55 + 4 x (95 + 135) = 975 bits of cyclic frames, 78.0 %
+// of a 1250-bit period; one heartbeat (1 byte, 65) ahead of them: done after 1040 bits. The same
+// file at 1 kHz is refused at start-up with that load.
+TEST(FourChainStack, LaunchCanSimRunsTheDemoWithFourEmulatedDrivesAt800Hz) {
+  const std::string out = DriveProcesses::dir() + "/four-chain-can-sim-demo";
+  const int domain = static_cast<int>(20 + getpid() % 150);
+  const auto r = runCommand(std::string(PKM_EXE) + " launch can-sim --lockstep --demo --config " +
+                            PKM_FOUR_CHAIN_CAN_CONFIG + " --out " + out + " --domain " +
+                            std::to_string(domain) + " --ready-timeout 60");
+  ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
+  EXPECT_NE(r.out.find("pkm-drive-emulator: 4 drives on"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("period 1.25 ms"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("worst case 975 bits with stuff bits = 78.0% of 1000000 bit/s at 800 Hz; "
+                       "last cyclic frame done after at most 1040 bits"),
+            std::string::npos)
+      << r.out;
+  for (int node = 1; node <= 4; ++node) {
+    EXPECT_NE(r.out.find("theta" + std::to_string(node) + " (node " + std::to_string(node) +
+                         "): 'pkm emulated servo drive"),
+              std::string::npos)
+        << node << "\n"
+        << r.out;
+  }
+  EXPECT_NE(r.out.find("[launch] demo passed"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("[launch] stopped: every service exited cleanly"), std::string::npos)
+      << r.out;
+  const std::size_t stop_at = r.out.find("[launch] demo passed");
+  for (const char* spurious : {"no TPDO", "ESTOP", "heartbeat lost", "CAN transport cannot send"}) {
+    EXPECT_EQ(r.out.find(spurious, stop_at), std::string::npos) << spurious << "\n" << r.out;
+  }
+  std::ifstream in(out + "/report.json");
+  const auto report = nlohmann::json::parse(in);
+  EXPECT_TRUE(report["passed"].get<bool>()) << report.dump(2);
+  const double rms = report["tracking"]["rms_error_m"].get<double>();
+  std::printf("four drives on CAN at 800 Hz: demo RMS %.3g mm\n", rms * 1e3);
+  EXPECT_GT(rms, 0.0);
+  EXPECT_LT(rms, 0.5e-3) << report.dump(2);
+
+  // The same file at 1 kHz: refused before the bus is opened, with the load.
+  const std::string yaml = DriveProcesses::dir() + "/four-chain-can-1khz.yaml";
+  {
+    std::ifstream src(PKM_FOUR_CHAIN_CAN_CONFIG);
+    std::stringstream ss;
+    ss << src.rdbuf();
+    std::string text = ss.str();
+    const std::string from = "gateway:\n  period: 0.00125";
+    const auto at = text.find(from);
+    ASSERT_NE(at, std::string::npos);
+    text.replace(at, from.size(), "gateway:\n  period: 0.001");
+    std::ofstream(yaml) << text;
+  }
+  const auto refused =
+      runCommand(std::string(PKM_SIM_GATEWAY) + " --config " + yaml + " --dds-profiles " +
+                 PKM_PROFILES + " --domain " + std::to_string(domain) +
+                 " --transport unix:" + DriveProcesses::dir() + "/no-such-bus");
+  EXPECT_EQ(refused.exit_code, 1) << refused.out << refused.err;
+  EXPECT_NE(refused.err.find("drives_can: 4 drives at 1000 Hz need up to 1040 bits per cycle"),
+            std::string::npos)
+      << refused.err;
+  EXPECT_NE(refused.err.find("at most 961 Hz"), std::string::npos) << refused.err;
+}
+
 // A bus that cannot carry the configured cycle: the gateway refuses at start-up, before it
 // opens the bus, with one line giving the computed load (3 drives at 1 kHz: 810 bits per
 // cycle in the worst case, on 500 kbit/s 162 % of a period; 617 Hz would fit).

@@ -6,5 +6,6 @@ target_link_libraries(test_model PRIVATE pkm::model pkm::kinematics GTest::gtest
 target_compile_definitions(test_model PRIVATE
     PKM_RIG_CONFIG="${PROJECT_SOURCE_DIR}/deploy/config/hkust-rig.yaml"
     PKM_RIG_CAN_CONFIG="${PROJECT_SOURCE_DIR}/deploy/config/hkust-rig-can.yaml"
-    PKM_FOUR_CHAIN_CONFIG="${PROJECT_SOURCE_DIR}/deploy/config/four-chain.yaml")
+    PKM_FOUR_CHAIN_CONFIG="${PROJECT_SOURCE_DIR}/deploy/config/four-chain.yaml"
+    PKM_FOUR_CHAIN_CAN_CONFIG="${PROJECT_SOURCE_DIR}/deploy/config/four-chain-can.yaml")
 pkm_unit_test(test_model)

@@ -56,7 +56,8 @@ std::string loadError(const std::string& text, int* line = nullptr, std::string*
 }
 
 TEST(WorkspaceCheck, EveryShippedConfigAndTheNChainVariantsPass) {
-  for (const char* path : {PKM_RIG_CONFIG, PKM_RIG_CAN_CONFIG, PKM_FOUR_CHAIN_CONFIG}) {
+  for (const char* path :
+       {PKM_RIG_CONFIG, PKM_RIG_CAN_CONFIG, PKM_FOUR_CHAIN_CONFIG, PKM_FOUR_CHAIN_CAN_CONFIG}) {
     const WorkspaceCheck c = checkWorkspace(loadMechanism(path));
     EXPECT_EQ(c.problem, WorkspaceCheck::Problem::kNone) << path << ": " << c.reason;
     EXPECT_GT(c.usable_points, 1000) << path;
