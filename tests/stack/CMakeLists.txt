@@ -7,6 +7,7 @@ target_link_libraries(test_stack PRIVATE pkm::dds pkm::kinematics pkm::model nlo
                                          pkm_warnings)
 target_compile_definitions(test_stack PRIVATE
     PKM_RIG_CONFIG="${PROJECT_SOURCE_DIR}/deploy/config/hkust-rig.yaml"
+    PKM_FOUR_CHAIN_CONFIG="${PROJECT_SOURCE_DIR}/deploy/config/four-chain.yaml"
     PKM_PROFILES="${PROJECT_SOURCE_DIR}/deploy/dds/pkm-profiles.xml"
     PKM_SIM_GATEWAY="$<TARGET_FILE:pkm-sim-gateway>"
     PKM_ESTIMATOR="$<TARGET_FILE:pkm-estimator>"

@@ -7,6 +7,10 @@
 
 #include <cmath>
 #include <limits>
+#include <numbers>
+#include <vector>
+
+#include <Eigen/SVD>
 
 #include "pkm/kinematics/actuation.hpp"
 #include "pkm/kinematics/inverse_kinematics.hpp"
@@ -327,6 +331,137 @@ TEST(StackFaults, DegradedModeRejectsATrajectoryAcrossTheTwoActuatorSingularCurv
       *stack.supervisor, [](const auto& x) { return x.accepted_trajectory() == 42; }, 10s, &s))
       << s.reason().c_str() << "\n"
       << stack.logs();
+}
+
+// ---- the four-chain variant with drives lost ---------------------------------------------
+
+struct DegradedRun {
+  double rms = -1.0;        // the controller's RMS error over the motion
+  int samples = 0;          // joint_state samples seen during the run
+  int lost_torque = 0;      // of them, a lost drive with a torque other than zero
+  double max_active = 0.0;  // N m, the largest torque of a remaining drive
+};
+
+// Runs trajectory t and watches every joint_state until the controller has finished it.
+DegradedRun runWatching(Stack& stack, const msg::Trajectory& t, const std::vector<int>& lost) {
+  DegradedRun run;
+  stack.trajectory->write(t);
+  msg::SupervisorState s;
+  EXPECT_TRUE(stack.waitFor<msg::SupervisorState>(
+      *stack.supervisor, [&](const auto& x) { return x.accepted_trajectory() == t.id(); }, 10s, &s))
+      << s.reason().c_str() << "\n"
+      << stack.logs();
+  bool started = false;
+  const auto until = std::chrono::steady_clock::now() + 120s;
+  while (std::chrono::steady_clock::now() < until && run.rms < 0.0) {
+    stack.joint_state->wait(50ms);
+    msg::JointState js;
+    while (stack.joint_state->take(js)) {
+      if (!started) continue;
+      ++run.samples;
+      for (std::size_t k = 0; k < js.torque().size(); ++k) {
+        const bool is_lost = std::find(lost.begin(), lost.end(), js.joint()[k]) != lost.end();
+        if (is_lost && js.torque()[k] != 0.0) ++run.lost_torque;
+        if (!is_lost) run.max_active = std::max(run.max_active, std::fabs(js.torque()[k]));
+      }
+    }
+    msg::ControllerStatus c;
+    while (stack.controller->take(c)) {
+      if (c.trajectory_id() == t.id()) started = true;
+      if (started && c.trajectory_id() == 0) run.rms = c.rms_error();
+    }
+  }
+  return run;
+}
+
+double sigmaMinOf(const kin::Geometry& g, const std::vector<int>& joints,
+                  const Eigen::Vector2d& X) {
+  const kin::Geometry ga = g.withActuated(joints);
+  kin::JointVector q;
+  if (kin::inverseKinematics(ga, X, ga.branch, q) != kin::Status::kOk) return std::nan("");
+  kin::VelocityMap J;
+  if (kin::velocityMap(ga, q, J) != kin::Status::kOk) return std::nan("");
+  kin::ActuationJacobianT GT;
+  kin::actuationJacobianT(ga, J, GT);
+  return Eigen::JacobiSVD<Eigen::MatrixXd>(Eigen::MatrixXd(GT)).singularValues()(1);
+}
+
+// deploy/config/four-chain.yaml (d = 2) through the real processes, drives marked faulted by
+// the operator: theta3 lost, the remaining three (still redundant) track the demo circle;
+// theta1 lost too, theta2 and theta4 (exactly actuated, Example 2) track it as well, clear of
+// their singular curve (sigma_min(G^T) >= 2.1 rad/m on it, computed here); the lost drives get
+// exactly zero torque throughout. Then theta3, theta4 alone at the start point, 0.41 rad/m from
+// their singular curve's sigma = 0: HOLD; and a third drive lost: ESTOP.
+TEST(StackFaults, FourChainRigRunsWithOneAndWithTwoDrivesLost) {
+  const kin::Geometry g = kin::Geometry::fromMechanism(model::loadMechanism(PKM_FOUR_CHAIN_CONFIG));
+  const Eigen::Vector2d home(0.30, 0.0);
+  double worst = 1e9;
+  for (int k = 0; k < 360; ++k) {
+    const double a = k * std::numbers::pi / 180.0;
+    worst = std::min(
+        worst, sigmaMinOf(g, {1, 3}, home + 0.08 * Eigen::Vector2d(std::cos(a), std::sin(a))));
+  }
+  ASSERT_GT(worst, 2.0) << "theta2, theta4 on the demo circle";
+  ASSERT_LT(sigmaMinOf(g, {2, 3}, home), 1.0) << "theta3, theta4 at the start point";
+
+  Stack stack(PKM_FOUR_CHAIN_CONFIG);
+  stack.startAll();
+  ASSERT_TRUE(stack.waitMode(msg::MODE_READY, 30s)) << stack.logs();
+  stack.operatorCommand(msg::OPERATOR_ENABLE);
+  const auto degradedOn = [&](std::vector<int> joints) {
+    msg::SupervisorState s;
+    const bool ok = stack.waitFor<msg::SupervisorState>(
+        *stack.supervisor,
+        [&](const auto& x) {
+          return x.mode() == msg::MODE_DEGRADED &&
+                 std::vector<int>(x.active_joints().begin(), x.active_joints().end()) == joints;
+        },
+        10s, &s);
+    return ok;
+  };
+
+  stack.operatorCommand(msg::OPERATOR_MARK_FAULTED, 2);
+  ASSERT_TRUE(degradedOn({0, 1, 3})) << stack.logs();
+  const DegradedRun three = runWatching(stack, circle(71, 0.30, 0.0, 0.08, 1.0, 2.0), {2});
+  std::printf("four-chain, theta3 lost: RMS %.3g mm, max remaining torque %.3g N m, %d samples\n",
+              three.rms * 1e3, three.max_active, three.samples);
+  EXPECT_GT(three.rms, 0.0);
+  EXPECT_LT(three.rms, 0.5e-3);
+  EXPECT_GT(three.samples, 1000);
+  EXPECT_EQ(three.lost_torque, 0);
+  EXPECT_GT(three.max_active, 0.0);
+
+  stack.operatorCommand(msg::OPERATOR_MARK_FAULTED, 0);
+  ASSERT_TRUE(degradedOn({1, 3})) << stack.logs();
+  const DegradedRun two = runWatching(stack, circle(72, 0.30, 0.0, 0.08, 1.0, 2.0), {0, 2});
+  std::printf("four-chain, theta1 and theta3 lost: RMS %.3g mm, max torque %.3g N m, %d samples\n",
+              two.rms * 1e3, two.max_active, two.samples);
+  EXPECT_GT(two.rms, 0.0);
+  EXPECT_LT(two.rms, 1e-3);
+  EXPECT_GT(two.samples, 1000);
+  EXPECT_EQ(two.lost_torque, 0);
+
+  // Back to the start point on theta2, theta4, then theta3 back and theta2 lost: theta3, theta4.
+  msg::Trajectory p2p;
+  p2p.id(73);
+  p2p.kind(msg::TRAJECTORY_POINT_TO_POINT);
+  p2p.center_x(home.x());
+  p2p.center_y(home.y());
+  p2p.duration(1.0);
+  const DegradedRun back = runWatching(stack, p2p, {0, 2});
+  EXPECT_EQ(back.lost_torque, 0);
+  stack.operatorCommand(msg::OPERATOR_CLEAR_FAULTED, 2);
+  ASSERT_TRUE(degradedOn({1, 2, 3})) << stack.logs();
+  stack.operatorCommand(msg::OPERATOR_MARK_FAULTED, 1);
+  msg::SupervisorState s;
+  ASSERT_TRUE(stack.waitMode(msg::MODE_HOLD, 10s, &s)) << stack.logs();
+  EXPECT_EQ(std::vector<int>(s.active_joints().begin(), s.active_joints().end()),
+            (std::vector<int>{2, 3}));
+  EXPECT_TRUE(reasonHas(s, "below the hold threshold")) << s.reason().c_str();
+  std::printf("four-chain, theta3, theta4 left at the start point: %s\n", s.reason().c_str());
+  stack.operatorCommand(msg::OPERATOR_MARK_FAULTED, 2);
+  ASSERT_TRUE(stack.waitMode(msg::MODE_ESTOP, 10s, &s)) << stack.logs();
+  EXPECT_TRUE(reasonHas(s, "fewer than 2 drives left")) << s.reason().c_str();
 }
 
 }  // namespace
