@@ -1,6 +1,7 @@
 #include "controller_core.hpp"
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <exception>
 
@@ -20,7 +21,7 @@ std::vector<std::vector<std::size_t>> degradedSubsets(std::size_t nu) {
   const std::size_t smallest = nu <= kAllSubsetsUpTo ? 2 : std::max<std::size_t>(2, nu - 2);
   for (std::size_t size = nu - 1; size >= smallest; --size) {
     for (unsigned mask = (1U << nu) - 1; mask > 0; --mask) {
-      if (static_cast<std::size_t>(__builtin_popcount(mask)) != size) continue;
+      if (static_cast<std::size_t>(std::popcount(mask)) != size) continue;
       std::vector<std::size_t> keep;
       for (std::size_t k = 0; k < nu; ++k) {
         if ((mask >> (nu - 1 - k)) & 1U) keep.push_back(k);

@@ -190,6 +190,74 @@ INSTANTIATE_TEST_SUITE_P(AllControllers, FourChainController,
                                            ctl::ControllerKind::kComputedTorque),
                          test::kindName);
 
+// Two drives left near their singular curve (theta3, theta4; det G^T = 0 found here by
+// bisection with libs/kinematics): the torque a 2 mm error asks for grows as sigma_min falls
+// until the drive limits saturate it (the motion torque scaled down), the limits are never
+// exceeded, and on the curve itself there is no torque at all (G G^T singular: no force can be
+// distributed). The supervisor holds long before (sigma_min < 1 rad/m).
+TEST(FourChainControllerNearTheCurve, TwoDrivesLeftSaturateNearTheirSingularCurveAndStopOnIt) {
+  const model::Mechanism m = fourChain();
+  const kin::Geometry g = kin::Geometry::fromMechanism(m);
+  const kin::Geometry g34 = g.withActuated(std::vector<int>{2, 3});
+  // The curve between home (0.41 rad/m) and the nearest point of the other sign of det G^T.
+  Eigen::Vector2d a = kHome, b = kHome;
+  double da = test::det2(g34, a);
+  bool found = false;
+  for (double r = 0.005; r < 0.1 && !found; r += 0.005) {
+    for (int k = 0; k < 72 && !found; ++k) {
+      b = kHome + r * Eigen::Vector2d(std::cos(k * 0.0872665), std::sin(k * 0.0872665));
+      found = test::det2(g34, b) * da < 0.0 && test::chainMargin(g, b) > 0.1;
+    }
+  }
+  ASSERT_TRUE(found) << "no singular curve of theta3, theta4 near the start";
+  for (int i = 0; i < 80; ++i) {
+    const Eigen::Vector2d mid = 0.5 * (a + b);
+    const double dm = test::det2(g34, mid);
+    if (dm * da > 0.0) {
+      a = mid;
+      da = dm;
+    } else {
+      b = mid;
+    }
+  }
+  const Eigen::Vector2d S = 0.5 * (a + b);
+  const Eigen::Vector2d off = (kHome - S).normalized();
+  const std::vector<int> pair{2, 3};
+  kin::ActuatorVector tau;
+  double previous = 0.0;
+  for (double dist : {5e-2, 2e-2, 5e-3, 1e-3, 1e-4, 0.0}) {
+    const Eigen::Vector2d X = S + dist * off;
+    // A fresh hold point 2 mm from X: the same correction asked at every distance.
+    ControllerCore c(m, ctl::ControllerKind::kComputedTorque,
+                     ctl::loadControllerConfig(PKM_FOUR_CHAIN_CONFIG, m));
+    c.onSupervisor(sup(Mode::kDegraded, pair));
+    ASSERT_TRUE(c.accept(at(X + Eigen::Vector2d(0.002, 0.0), 1)));
+    c.cycle(at(X + Eigen::Vector2d(0.002, 0.0), 1), tau);  // the hold point
+    ASSERT_TRUE(c.accept(at(X, 2)));
+    const ControllerCycle out = c.cycle(at(X, 2), tau);
+    const double sigma = dist > 0.0 ? sigmaMin(g, pair, X) : 0.0;
+    std::printf(
+        "theta3,theta4 at %.0e m from the curve: sigma_min %.3g rad/m, %s, |tau| %.3g N m\n", dist,
+        sigma, ctl::toString(out.status), tau.norm());
+    for (int k = 0; k < 4; ++k) EXPECT_LE(std::fabs(tau(k)), 5.0 + 1e-9) << dist;
+    EXPECT_EQ(tau(0), 0.0);
+    EXPECT_EQ(tau(1), 0.0);
+    if (dist > 0.0) {
+      EXPECT_TRUE(ctl::producedTorque(out.status)) << ctl::toString(out.status);
+      EXPECT_GE(tau.norm(), previous - 1e-9) << dist;  // growing towards the curve
+      previous = tau.norm();
+    }
+    if (dist > 0.0 && dist <= 1e-3) {
+      EXPECT_EQ(out.status, ctl::Status::kSaturated) << ctl::toString(out.status);
+    }
+    if (dist == 0.0) {
+      EXPECT_TRUE(out.no_torque) << ctl::toString(out.status);
+      EXPECT_EQ(out.status, ctl::Status::kSingular) << ctl::toString(out.status);
+      EXPECT_TRUE(tau.isZero(0.0));
+    }
+  }
+}
+
 // A preload vector of the full set (four entries) builds every degraded set (it threw for the
 // sets with a drive lost: "the preload vector has 4 entries for 3 actuators"); at rest, three
 // drives keep a preload in their null(G) (no force, F = G tau = 0) and a pair has none.
