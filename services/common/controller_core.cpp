@@ -110,8 +110,8 @@ SupervisorUpdate ControllerCore::onSupervisor(const SupervisorSample& s) noexcep
                })) {
       // A set of the mechanism's drives that was not built (nu > kAllSubsetsUpTo, more than
       // two lost): no torque rather than a distribution over drives that are gone.
+      if (!unsupported_) result = SupervisorUpdate::kActuationChanged;
       unsupported_ = true;
-      result = SupervisorUpdate::kActuationChanged;
     }
     // Anything else (joints that are not actuated) is malformed: ignored.
   }

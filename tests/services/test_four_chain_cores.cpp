@@ -303,6 +303,7 @@ TEST(SixChainController, ASetThatWasNotBuiltCommandsNoTorque) {
   EXPECT_TRUE(ctl::producedTorque(c.status)) << ctl::toString(c.status);
   EXPECT_FALSE(c.no_torque);
   EXPECT_EQ(core.onSupervisor(sup(Mode::kDegraded, three)), SupervisorUpdate::kActuationChanged);
+  EXPECT_EQ(core.onSupervisor(sup(Mode::kDegraded, three)), SupervisorUpdate::kOk);  // once
   ASSERT_TRUE(core.accept(at(home, 2)));
   c = core.cycle(at(home + Eigen::Vector2d(0.003, 0.0), 2), tau);
   EXPECT_TRUE(c.no_torque);
