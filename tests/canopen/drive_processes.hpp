@@ -69,11 +69,10 @@ class Child {
 
 class Emulator {
  public:
-  explicit Emulator(const std::string& dir)
+  explicit Emulator(const std::string& dir, const std::string& config = PKM_RIG_CAN_CONFIG)
       : bus_("unix:" + dir + "/can.sock"),
         control_(dir + "/emulator.ctl"),
-        child_({PKM_DRIVE_EMULATOR, "--config", PKM_RIG_CAN_CONFIG, "--transport", bus_,
-                "--control", control_},
+        child_({PKM_DRIVE_EMULATOR, "--config", config, "--transport", bus_, "--control", control_},
                dir + "/emulator.log") {
     // Ready when it answers on its control socket (start-up only).
     for (int i = 0; i < 200; ++i) {

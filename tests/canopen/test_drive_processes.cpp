@@ -409,6 +409,55 @@ TEST(FourChainStack, LaunchCanSimRunsTheDemoWithFourEmulatedDrivesAt800Hz) {
   EXPECT_NE(refused.err.find("at most 961 Hz"), std::string::npos) << refused.err;
 }
 
+// The four-chain variant on CAN with drives lost by their own EMCY (the drive fault table:
+// over-current and over-temperature are DEGRADED): theta3, then theta1 faulted in the emulator,
+// the stack goes on with theta2, theta4 (exactly actuated) and tracks the demo circle (clear of
+// their singular curve); a third drive faulted is an ESTOP.
+TEST(FourChainStack, TwoOfFourCanDrivesFaultedDegradeOnTheRemainingPair) {
+  const std::string dir = DriveProcesses::dir();
+  Emulator emulator(dir, PKM_FOUR_CHAIN_CAN_CONFIG);
+  Stack stack(PKM_FOUR_CHAIN_CAN_CONFIG);
+  for (const char* n : {"supervisor", "estimator", "controller"}) stack.start(n);
+  stack.start("gateway", {"--transport", emulator.bus()});
+  auto logs = [&] { return stack.logs() + "----- emulator -----\n" + emulator.log(); };
+  ASSERT_TRUE(stack.waitMode(msg::MODE_READY, 30s)) << logs();
+  stack.operatorCommand(msg::OPERATOR_ENABLE);
+  const auto degradedOn = [&](const std::vector<int>& joints, msg::SupervisorState* s) {
+    return stack.waitFor<msg::SupervisorState>(
+        *stack.supervisor,
+        [&](const auto& x) {
+          return x.mode() == msg::MODE_DEGRADED &&
+                 std::vector<int>(x.active_joints().begin(), x.active_joints().end()) == joints;
+        },
+        20s, s);
+  };
+  msg::SupervisorState s;
+  EXPECT_EQ(emulator.command("fault 3 0x2310").rfind("ok", 0), 0U);
+  ASSERT_TRUE(degradedOn({0, 1, 3}, &s)) << logs();
+  EXPECT_EQ(emulator.command("fault 1 0x4310").rfind("ok", 0), 0U);
+  ASSERT_TRUE(degradedOn({1, 3}, &s)) << logs();
+  stack.trajectory->write(circle(81, 0.30, 0.0, 0.08, 1.0, 2.0));
+  ASSERT_TRUE(stack.waitFor<msg::SupervisorState>(
+      *stack.supervisor, [](const auto& x) { return x.accepted_trajectory() == 81; }, 20s, &s))
+      << s.reason() << "\n"
+      << logs();
+  ASSERT_TRUE(stack.waitFor<msg::ControllerStatus>(
+      *stack.controller, [](const auto& c) { return c.trajectory_id() == 81; }, 60s))
+      << logs();
+  msg::ControllerStatus c;
+  ASSERT_TRUE(stack.waitFor<msg::ControllerStatus>(
+      *stack.controller, [](const auto& x) { return x.trajectory_id() == 0; }, 120s, &c))
+      << logs();
+  std::printf("four drives on CAN, theta1 and theta3 faulted: demo circle RMS %.3g mm\n",
+              c.rms_error() * 1e3);
+  EXPECT_GT(c.rms_error(), 0.0);
+  EXPECT_LT(c.rms_error(), 1e-3);
+  EXPECT_EQ(emulator.command("fault 2 0x2310").rfind("ok", 0), 0U);
+  ASSERT_TRUE(stack.waitMode(msg::MODE_ESTOP, 20s, &s)) << logs();
+  EXPECT_NE(std::string(s.reason()).find("fewer than 2 drives left"), std::string::npos)
+      << s.reason();
+}
+
 // A bus that cannot carry the configured cycle: the gateway refuses at start-up, before it
 // opens the bus, with one line giving the computed load (3 drives at 1 kHz: 810 bits per
 // cycle in the worst case, on 500 kbit/s 162 % of a period; 617 Hz would fit).
