@@ -344,6 +344,120 @@ TEST(FourChainStack, TheLockstepDemoRunsWithFourDrives) {
   EXPECT_LT(rms, 0.5e-3) << report.dump(2);
 }
 
+// The four-chain variant through the CAN path (deploy/config/four-chain-can.yaml): pkm launch
+// can-sim with four emulated drives at 800 Hz, the most a round rate below the 961 Hz that four
+// drives allow on 1 Mbit/s. The bus budget by hand: SYNC (0 data bytes) 55 bits, RPDO (4) 95,
+// TPDO (8) 135 worst case with stuff bits: 55 + 4 x (95 + 135) = 975 bits of cyclic frames, 78.0 %
+// of a 1250-bit period; one heartbeat (1 byte, 65) ahead of them: done after 1040 bits. The same
+// file at 1 kHz is refused at start-up with that load.
+TEST(FourChainStack, LaunchCanSimRunsTheDemoWithFourEmulatedDrivesAt800Hz) {
+  const std::string out = DriveProcesses::dir() + "/four-chain-can-sim-demo";
+  const int domain = static_cast<int>(20 + getpid() % 150);
+  const auto r = runCommand(std::string(PKM_EXE) + " launch can-sim --lockstep --demo --config " +
+                            PKM_FOUR_CHAIN_CAN_CONFIG + " --out " + out + " --domain " +
+                            std::to_string(domain) + " --ready-timeout 60");
+  ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
+  EXPECT_NE(r.out.find("pkm-drive-emulator: 4 drives on"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("period 1.25 ms"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("worst case 975 bits with stuff bits = 78.0% of 1000000 bit/s at 800 Hz; "
+                       "last cyclic frame done after at most 1040 bits"),
+            std::string::npos)
+      << r.out;
+  for (int node = 1; node <= 4; ++node) {
+    EXPECT_NE(r.out.find("theta" + std::to_string(node) + " (node " + std::to_string(node) +
+                         "): 'pkm emulated servo drive"),
+              std::string::npos)
+        << node << "\n"
+        << r.out;
+  }
+  EXPECT_NE(r.out.find("[launch] demo passed"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("[launch] stopped: every service exited cleanly"), std::string::npos)
+      << r.out;
+  const std::size_t stop_at = r.out.find("[launch] demo passed");
+  for (const char* spurious : {"no TPDO", "ESTOP", "heartbeat lost", "CAN transport cannot send"}) {
+    EXPECT_EQ(r.out.find(spurious, stop_at), std::string::npos) << spurious << "\n" << r.out;
+  }
+  std::ifstream in(out + "/report.json");
+  const auto report = nlohmann::json::parse(in);
+  EXPECT_TRUE(report["passed"].get<bool>()) << report.dump(2);
+  const double rms = report["tracking"]["rms_error_m"].get<double>();
+  std::printf("four drives on CAN at 800 Hz: demo RMS %.3g mm\n", rms * 1e3);
+  EXPECT_GT(rms, 0.0);
+  EXPECT_LT(rms, 0.5e-3) << report.dump(2);
+
+  // The same file at 1 kHz: refused before the bus is opened, with the load.
+  const std::string yaml = DriveProcesses::dir() + "/four-chain-can-1khz.yaml";
+  {
+    std::ifstream src(PKM_FOUR_CHAIN_CAN_CONFIG);
+    std::stringstream ss;
+    ss << src.rdbuf();
+    std::string text = ss.str();
+    const std::string from = "gateway:\n  period: 0.00125";
+    const auto at = text.find(from);
+    ASSERT_NE(at, std::string::npos);
+    text.replace(at, from.size(), "gateway:\n  period: 0.001");
+    std::ofstream(yaml) << text;
+  }
+  const auto refused =
+      runCommand(std::string(PKM_SIM_GATEWAY) + " --config " + yaml + " --dds-profiles " +
+                 PKM_PROFILES + " --domain " + std::to_string(domain) +
+                 " --transport unix:" + DriveProcesses::dir() + "/no-such-bus");
+  EXPECT_EQ(refused.exit_code, 1) << refused.out << refused.err;
+  EXPECT_NE(refused.err.find("drives_can: 4 drives at 1000 Hz need up to 1040 bits per cycle"),
+            std::string::npos)
+      << refused.err;
+  EXPECT_NE(refused.err.find("at most 961 Hz"), std::string::npos) << refused.err;
+}
+
+// The four-chain variant on CAN with drives lost by their own EMCY (the drive fault table:
+// over-current and over-temperature are DEGRADED): theta3, then theta1 faulted in the emulator,
+// the stack goes on with theta2, theta4 (exactly actuated) and tracks the demo circle (clear of
+// their singular curve); a third drive faulted is an ESTOP.
+TEST(FourChainStack, TwoOfFourCanDrivesFaultedDegradeOnTheRemainingPair) {
+  const std::string dir = DriveProcesses::dir();
+  Emulator emulator(dir, PKM_FOUR_CHAIN_CAN_CONFIG);
+  Stack stack(PKM_FOUR_CHAIN_CAN_CONFIG);
+  for (const char* n : {"supervisor", "estimator", "controller"}) stack.start(n);
+  stack.start("gateway", {"--transport", emulator.bus()});
+  auto logs = [&] { return stack.logs() + "----- emulator -----\n" + emulator.log(); };
+  ASSERT_TRUE(stack.waitMode(msg::MODE_READY, 30s)) << logs();
+  stack.operatorCommand(msg::OPERATOR_ENABLE);
+  const auto degradedOn = [&](const std::vector<int>& joints, msg::SupervisorState* s) {
+    return stack.waitFor<msg::SupervisorState>(
+        *stack.supervisor,
+        [&](const auto& x) {
+          return x.mode() == msg::MODE_DEGRADED &&
+                 std::vector<int>(x.active_joints().begin(), x.active_joints().end()) == joints;
+        },
+        20s, s);
+  };
+  msg::SupervisorState s;
+  EXPECT_EQ(emulator.command("fault 3 0x2310").rfind("ok", 0), 0U);
+  ASSERT_TRUE(degradedOn({0, 1, 3}, &s)) << logs();
+  EXPECT_EQ(emulator.command("fault 1 0x4310").rfind("ok", 0), 0U);
+  ASSERT_TRUE(degradedOn({1, 3}, &s)) << logs();
+  stack.trajectory->write(circle(81, 0.30, 0.0, 0.08, 1.0, 2.0));
+  ASSERT_TRUE(stack.waitFor<msg::SupervisorState>(
+      *stack.supervisor, [](const auto& x) { return x.accepted_trajectory() == 81; }, 20s, &s))
+      << s.reason() << "\n"
+      << logs();
+  ASSERT_TRUE(stack.waitFor<msg::ControllerStatus>(
+      *stack.controller, [](const auto& c) { return c.trajectory_id() == 81; }, 60s))
+      << logs();
+  msg::ControllerStatus c;
+  ASSERT_TRUE(stack.waitFor<msg::ControllerStatus>(
+      *stack.controller, [](const auto& x) { return x.trajectory_id() == 0; }, 120s, &c))
+      << logs();
+  std::printf("four drives on CAN, theta1 and theta3 faulted: demo circle RMS %.3g mm\n",
+              c.rms_error() * 1e3);
+  EXPECT_GT(c.rms_error(), 0.0);
+  EXPECT_LT(c.rms_error(), 1e-3);
+  EXPECT_EQ(emulator.command("fault 2 0x2310").rfind("ok", 0), 0U);
+  ASSERT_TRUE(stack.waitMode(msg::MODE_ESTOP, 20s, &s)) << logs();
+  EXPECT_NE(std::string(s.reason()).find("fewer than 2 drives left"), std::string::npos)
+      << s.reason();
+}
+
 // A bus that cannot carry the configured cycle: the gateway refuses at start-up, before it
 // opens the bus, with one line giving the computed load (3 drives at 1 kHz: 810 bits per
 // cycle in the worst case, on 500 kbit/s 162 % of a period; 617 Hz would fit).
