@@ -5,7 +5,7 @@ add_library(pkm_dds src/participant.cpp src/endpoint.cpp src/raw_endpoint.cpp sr
 add_library(pkm::dds ALIAS pkm_dds)
 target_include_directories(pkm_dds PUBLIC include)
 find_package(OpenSSL REQUIRED)  # the DDS Security file checks (libssl-dev)
-target_link_libraries(pkm_dds PUBLIC pkm::msgs PRIVATE fastrtps OpenSSL::Crypto pkm_warnings)
+target_link_libraries(pkm_dds PUBLIC pkm::msgs PRIVATE pkm::process fastrtps OpenSSL::Crypto pkm_warnings)
 target_compile_definitions(pkm_dds PRIVATE
     PKM_DEFAULT_PROFILES="${PROJECT_SOURCE_DIR}/deploy/dds/pkm-profiles.xml")
 

@@ -14,9 +14,9 @@ target_sources(pkm PRIVATE cmd_topics.cpp cmd_status.cpp cmd_operator.cpp cmd_tr
                            cmd_launch.cpp dds_topic_table.cpp dds_message_json.cpp
                            dds_cli_options.cpp dds_commander.cpp
                            dds_tracking_recorder.cpp dds_stack_readiness.cpp launch_binaries.cpp
-                           launch_children.cpp launch_demo.cpp dds_fastdds_workaround.cpp
+                           launch_demo.cpp dds_fastdds_workaround.cpp
                            dds_sanitizer_defaults.cpp)
-target_link_libraries(pkm PRIVATE pkm::dds)
+target_link_libraries(pkm PRIVATE pkm::dds pkm::process)
 
 # pkm record / replay / plot: MCAP files with the IDL text as each type's omgidl schema,
 # embedded from idl/pkm_msgs.idl into a header generated in the build tree.

@@ -19,12 +19,18 @@
 #include "dds_message_json.hpp"
 #include "dds_stack_readiness.hpp"
 #include "launch_binaries.hpp"
-#include "launch_children.hpp"
 #include "launch_demo.hpp"
 #include "pkm/dds/security.hpp"
+#include "pkm/dds/shm_cleanup.hpp"
+#include "pkm/process/child_set.hpp"
 #include "pkm/sim/plant_interface.hpp"
 
 namespace pkm::cli {
+
+using process::ChildEvent;
+using process::ChildSet;
+using process::ChildSpec;
+using process::describeStatus;
 
 extern const char* const kLaunchHelp =
     "usage: pkm launch sim|can-sim [--config FILE] [--lockstep] [--domain N]\n"
@@ -293,6 +299,22 @@ int runLaunch(const std::vector<std::string>& argv_in) {
   }
   prebuildDdsTypes();  // before the observer's participant (dds_fastdds_workaround.hpp)
   ChildSet children;   // blocks the signals: before any thread exists
+  // The killed processes could not remove their Fast DDS shared-memory segments and ports.
+  children.setAfterKill([&children](const std::vector<pid_t>& killed) {
+    const dds::KilledCleanup r = dds::cleanAfterKill(killed);
+    if (r.shm_cleaned) {
+      children.log("cleaned the killed processes' shared memory (fastdds shm clean)");
+    } else {
+      children.log("could not run `fastdds shm clean` (" + r.shm_clean_status +
+                       "): /dev/shm/fastrtps_* of the killed processes may remain",
+                   true);
+    }
+    if (r.data_sharing_removed > 0) {
+      children.log("removed " + std::to_string(r.data_sharing_removed) +
+                   " data-sharing segment(s) of the killed processes " +
+                   "(/dev/shm/fast_datasharing_*)");
+    }
+  });
   for (const auto& spec : specs) {
     const pid_t pid = children.start(spec);
     std::string line = spec.name + " (pid " + std::to_string(pid) + "): " + spec.path;

@@ -1,12 +1,35 @@
 #include "pkm/dds/shm_cleanup.hpp"
 
+#include <sys/wait.h>
+
+#include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <set>
 #include <string>
 
+#include "pkm/process/process.hpp"
+
 namespace pkm::dds {
+
+KilledCleanup cleanAfterKill(const std::vector<pid_t>& killed) {
+  KilledCleanup r;
+  try {
+    const std::string fastdds = process::findExecutable("fastdds");
+    process::Options o;
+    o.argv = {fastdds.empty() ? "fastdds" : fastdds, "shm", "clean"};
+    process::Process p(std::move(o));
+    auto status = p.wait(std::chrono::seconds(30));
+    if (!status) status = p.kill9();
+    r.shm_cleaned = WIFEXITED(*status) && WEXITSTATUS(*status) == 0;
+    r.shm_clean_status = process::describeStatus(*status);
+  } catch (const std::exception&) {
+    r.shm_clean_status = "fork failed";
+  }
+  r.data_sharing_removed = removeDataSharingSegments(killed);
+  return r;
+}
 
 // Segment names: fast_datasharing_<writer GUID prefix>_<entity>; bytes 4-5 of the prefix
 // are the low 16 bits of the pid, little-endian.

@@ -5,6 +5,7 @@
 
 #include <sys/types.h>
 
+#include <string>
 #include <vector>
 
 namespace pkm::dds {
@@ -13,5 +14,15 @@ namespace pkm::dds {
 /// name carries the low 16 bits of the writer's pid; a segment still mapped by a live process
 /// (per /proc/*/maps) is left alone. Returns how many were removed.
 int removeDataSharingSegments(const std::vector<pid_t>& killed);
+
+struct KilledCleanup {
+  bool shm_cleaned = false;      ///< `fastdds shm clean` ran and exited 0
+  std::string shm_clean_status;  ///< "exit status 127", ... (process::describeStatus)
+  int data_sharing_removed = 0;  ///< removeDataSharingSegments(killed)
+};
+
+/// Everything after a kill -9 of participants: `fastdds shm clean` (its output discarded;
+/// at most 30 s), then removeDataSharingSegments(killed).
+KilledCleanup cleanAfterKill(const std::vector<pid_t>& killed);
 
 }  // namespace pkm::dds

@@ -1,12 +1,12 @@
 #pragma once
-// The child processes of `pkm launch`: each in its own process group (so that a terminal's
+// A supervisor of named child processes (`pkm launch`'s services): each a process::Process in
+// its own process group (so that a terminal's
 // Ctrl-C reaches only pkm, which forwards it), with PR_SET_PDEATHSIG so that they get
 // SIGTERM even if pkm itself is killed, every line of their stdout / stderr prefixed with
 // their name, and signals (SIGINT, SIGTERM, SIGHUP, SIGCHLD) taken through a signalfd by
 // the pump. Whatever path leaves the ChildSet (return, exception), the destructor kills the
-// groups still running and reaps them; after any SIGKILL it runs `fastdds shm clean` to
-// remove the shared-memory segments (/dev/shm/fastrtps_*) the killed processes left, and
-// removes their data-sharing segments (/dev/shm/fast_datasharing_*), which that tool leaves.
+// groups still running and reaps them; after any SIGKILL it calls the after-kill hook with the
+// killed pids (pkm launch: dds::cleanAfterKill, the Fast DDS shared memory they left).
 //
 // Construct it on the main thread before any other thread exists (the signal mask is
 // inherited by threads created later, e.g. by Fast DDS) and start children from that thread.
@@ -15,11 +15,15 @@
 
 #include <chrono>
 #include <deque>
+#include <functional>
+#include <memory>
 #include <mutex>
 #include <string>
 #include <vector>
 
-namespace pkm::cli {
+#include "pkm/process/process.hpp"
+
+namespace pkm::process {
 
 struct ChildSpec {
   std::string name;  ///< log prefix, "gateway"
@@ -33,9 +37,6 @@ struct ChildEvent {
   std::string name;  ///< kExited
   int status = 0;    ///< kExited: waitpid status
 };
-
-/// "exit status 3" / "killed by SIGKILL".
-std::string describeStatus(int status);
 
 class ChildSet {
  public:
@@ -69,18 +70,21 @@ class ChildSet {
   /// True if every child exited with status 0 or by the signal shutdown() sent.
   bool allExitedCleanly() const;
 
+  /// Called (on the supervising thread) with the pids of the children it had to SIGKILL.
+  void setAfterKill(std::function<void(const std::vector<pid_t>&)> hook) {
+    after_kill_ = std::move(hook);
+  }
+
  private:
   struct Child {
     std::string name;
+    std::unique_ptr<Process> process;
     pid_t pid = -1;
-    int out_fd = -1;
-    int err_fd = -1;
-    std::string out_buf, err_buf;
     bool running = false;
     int status = 0;
   };
-  void readFd(Child& c, bool err);
-  void emit(const std::string& prefix, std::string& buf, bool err, bool flush_partial);
+  void readFd(Child& c, Stream s);
+  void emit(Child& c, Stream s, bool flush_partial);
   void reap();
   void drain(Child& c);
   void killAllNow();
@@ -93,6 +97,7 @@ class ChildSet {
   int shutdown_signal_ = 0;
   int killed_ = 0;
   mutable std::mutex out_mutex_;
+  std::function<void(const std::vector<pid_t>&)> after_kill_;
 };
 
-}  // namespace pkm::cli
+}  // namespace pkm::process

@@ -1,26 +1,18 @@
-#include "launch_children.hpp"
+#include "pkm/process/child_set.hpp"
 
-#include <fcntl.h>
 #include <poll.h>
 #include <signal.h>
 #include <sys/eventfd.h>
-#include <sys/prctl.h>
 #include <sys/signalfd.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
 #include <cerrno>
-#include <cstdio>
 #include <cstring>
-#include <filesystem>
-#include <fstream>
-#include <set>
 #include <stdexcept>
 
-#include "pkm/dds/shm_cleanup.hpp"
-
-namespace pkm::cli {
+namespace pkm::process {
 
 namespace {
 
@@ -43,17 +35,6 @@ using Clock = std::chrono::steady_clock;
 
 }  // namespace
 
-std::string describeStatus(int status) {
-  if (WIFEXITED(status)) return "exit status " + std::to_string(WEXITSTATUS(status));
-  if (WIFSIGNALED(status)) {
-    const char* name = sigabbrev_np(WTERMSIG(status));
-    return std::string("killed by ") + (name != nullptr
-                                            ? std::string("SIG") + name
-                                            : "signal " + std::to_string(WTERMSIG(status)));
-  }
-  return "status " + std::to_string(status);
-}
-
 ChildSet::ChildSet() {
   const sigset_t set = handledSignals();
   pthread_sigmask(SIG_BLOCK, &set, nullptr);  // delivered through signal_fd_ only
@@ -68,66 +49,24 @@ ChildSet::ChildSet() {
 
 ChildSet::~ChildSet() {
   killAllNow();
-  for (auto& c : children_) {
-    closeFd(c.out_fd);
-    closeFd(c.err_fd);
-  }
+  children_.clear();
   closeFd(signal_fd_);
   closeFd(wake_fd_);
 }
 
 pid_t ChildSet::start(const ChildSpec& spec) {
-  int out[2], err[2];
-  if (pipe2(out, O_CLOEXEC) != 0)
-    throw std::runtime_error("pipe: " + std::string(std::strerror(errno)));
-  if (pipe2(err, O_CLOEXEC) != 0) {
-    close(out[0]);
-    close(out[1]);
-    throw std::runtime_error("pipe: " + std::string(std::strerror(errno)));
-  }
-  // Everything the child needs, prepared before fork (only async-signal-safe calls after).
-  std::vector<std::string> words = {spec.path};
-  words.insert(words.end(), spec.args.begin(), spec.args.end());
-  std::vector<char*> argv;
-  for (auto& w : words) argv.push_back(w.data());
-  argv.push_back(nullptr);
-  const std::string exec_error = "cannot execute " + spec.path + "\n";
-  const pid_t parent = getpid();
-
-  const pid_t pid = fork();
-  if (pid < 0) {
-    for (int fd : {out[0], out[1], err[0], err[1]}) close(fd);
-    throw std::runtime_error("fork: " + std::string(std::strerror(errno)));
-  }
-  if (pid == 0) {
-    setpgid(0, 0);                      // own group: the terminal's Ctrl-C goes to pkm only
-    prctl(PR_SET_PDEATHSIG, SIGTERM);   // pkm killed -> the child is told to stop
-    if (getppid() != parent) _exit(1);  // pkm died before prctl
-    const sigset_t set = handledSignals();
-    sigprocmask(SIG_UNBLOCK, &set, nullptr);  // the mask survives exec
-    signal(SIGPIPE, SIG_DFL);                 // so does an ignored disposition
-    dup2(out[1], STDOUT_FILENO);
-    dup2(err[1], STDERR_FILENO);
-    const int devnull = open("/dev/null", O_RDONLY | O_CLOEXEC);  // no terminal input
-    if (devnull >= 0) dup2(devnull, STDIN_FILENO);
-    execv(argv[0], argv.data());
-    const ssize_t ignored = write(STDERR_FILENO, exec_error.data(), exec_error.size());
-    (void)ignored;
-    _exit(127);
-  }
-  setpgid(pid, pid);  // also from the parent, so that signalAll works at once
-  close(out[1]);
-  close(err[1]);
-  fcntl(out[0], F_SETFL, O_NONBLOCK);
-  fcntl(err[0], F_SETFL, O_NONBLOCK);
+  Options o;
+  o.argv = {spec.path};
+  o.argv.insert(o.argv.end(), spec.args.begin(), spec.args.end());
+  o.own_process_group = true;       // the terminal's Ctrl-C goes to the supervisor only
+  o.parent_death_signal = SIGTERM;  // supervisor killed -> the child is told to stop
   Child c;
   c.name = spec.name;
-  c.pid = pid;
-  c.out_fd = out[0];
-  c.err_fd = err[0];
+  c.process = std::make_unique<Process>(std::move(o));
+  c.pid = c.process->pid();
   c.running = true;
   children_.push_back(std::move(c));
-  return pid;
+  return children_.back().pid;
 }
 
 void ChildSet::writeLocked(int fd, const std::string& s) {
@@ -145,53 +84,30 @@ void ChildSet::log(const std::string& line, bool to_stderr) {
   writeLocked(to_stderr ? STDERR_FILENO : STDOUT_FILENO, "[launch] " + line + "\n");
 }
 
-void ChildSet::emit(const std::string& prefix, std::string& buf, bool err, bool flush_partial) {
+void ChildSet::emit(Child& c, Stream s, bool flush_partial) {
+  const std::string prefix = "[" + c.name + "] ";
   std::string lines;
-  std::size_t start = 0;
-  while (true) {
-    const auto nl = buf.find('\n', start);
-    if (nl == std::string::npos) break;
-    lines += prefix + buf.substr(start, nl - start + 1);
-    start = nl + 1;
-  }
-  buf.erase(0, start);
-  if (!buf.empty() && (flush_partial || buf.size() > 65536)) {
-    lines += prefix + buf + "\n";
-    buf.clear();
-  }
+  for (const auto& line : c.process->takeLines(s, flush_partial)) lines += prefix + line;
   if (lines.empty()) return;
   std::lock_guard lock(out_mutex_);
-  writeLocked(err ? STDERR_FILENO : STDOUT_FILENO, lines);
+  writeLocked(s == Stream::kErr ? STDERR_FILENO : STDOUT_FILENO, lines);
 }
 
-void ChildSet::readFd(Child& c, bool err) {
-  int& fd = err ? c.err_fd : c.out_fd;
-  std::string& buf = err ? c.err_buf : c.out_buf;
-  char chunk[4096];
-  while (fd >= 0) {
-    const ssize_t n = read(fd, chunk, sizeof chunk);
-    if (n > 0) {
-      buf.append(chunk, static_cast<std::size_t>(n));
-      continue;
-    }
-    if (n < 0 && (errno == EAGAIN || errno == EWOULDBLOCK)) break;
-    if (n < 0 && errno == EINTR) continue;
-    closeFd(fd);  // EOF or error
-  }
-  emit("[" + c.name + "] ", buf, err, fd < 0);
+void ChildSet::readFd(Child& c, Stream s) {
+  c.process->readAvailable(s);
+  emit(c, s, c.process->fd(s) < 0);
 }
 
 void ChildSet::drain(Child& c) {
-  readFd(c, false);
-  readFd(c, true);
+  readFd(c, Stream::kOut);
+  readFd(c, Stream::kErr);
 }
 
 void ChildSet::reap() {
   for (auto& c : children_) {
     if (!c.running) continue;
-    int status = 0;
-    const pid_t r = waitpid(c.pid, &status, WNOHANG);
-    if (r == c.pid) {
+    if (!c.process->running()) {
+      const int status = *c.process->status();
       c.running = false;
       c.status = status;
       drain(c);  // its last lines before the news of its exit
@@ -204,15 +120,18 @@ ChildEvent ChildSet::pump(std::chrono::milliseconds timeout) {
   const auto until = Clock::now() + timeout;
   while (pending_.empty()) {
     std::vector<pollfd> fds = {{signal_fd_, POLLIN, 0}, {wake_fd_, POLLIN, 0}};
-    std::vector<std::pair<Child*, bool>> owners;
+    // The children's pipes, and their pidfds: an exit is seen even if SIGCHLD went to
+    // another thread.
+    std::vector<std::pair<Child*, int>> owners;  // 0 stdout, 1 stderr, 2 exit
     for (auto& c : children_) {
-      if (c.out_fd >= 0) {
-        fds.push_back({c.out_fd, POLLIN, 0});
-        owners.emplace_back(&c, false);
+      for (const Stream s : {Stream::kOut, Stream::kErr}) {
+        if (c.process->fd(s) < 0) continue;
+        fds.push_back({c.process->fd(s), POLLIN, 0});
+        owners.emplace_back(&c, s == Stream::kOut ? 0 : 1);
       }
-      if (c.err_fd >= 0) {
-        fds.push_back({c.err_fd, POLLIN, 0});
-        owners.emplace_back(&c, true);
+      if (c.running && c.process->pidFd() >= 0) {
+        fds.push_back({c.process->pidFd(), POLLIN, 0});
+        owners.emplace_back(&c, 2);
       }
     }
     const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(until - Clock::now());
@@ -221,9 +140,17 @@ ChildEvent ChildSet::pump(std::chrono::milliseconds timeout) {
     if (n < 0 && errno != EINTR)
       throw std::runtime_error("poll: " + std::string(std::strerror(errno)));
     if (n <= 0) continue;
+    bool exited = false;
     for (std::size_t i = 2; i < fds.size(); ++i) {
-      if (fds[i].revents != 0) readFd(*owners[i - 2].first, owners[i - 2].second);
+      if (fds[i].revents == 0) continue;
+      const auto [c, what] = owners[i - 2];
+      if (what == 2) {
+        exited = true;
+      } else {
+        readFd(*c, what == 0 ? Stream::kOut : Stream::kErr);
+      }
     }
+    if (exited) reap();
     if (fds[0].revents & POLLIN) {
       signalfd_siginfo info{};
       while (read(signal_fd_, &info, sizeof info) == static_cast<ssize_t>(sizeof info)) {
@@ -254,7 +181,7 @@ void ChildSet::wake() {
 
 void ChildSet::signalAll(int sig) {
   for (const auto& c : children_) {
-    if (c.running) kill(-c.pid, sig);
+    if (c.running) c.process->signal(sig);
   }
 }
 
@@ -303,7 +230,7 @@ int ChildSet::shutdown(int sig, std::chrono::milliseconds grace,
   };
   for (std::size_t stage = 0; stage < stages && !cut; ++stage) {
     for (const auto& c : children_) {
-      if (c.running && stageOf(c) == stage) kill(-c.pid, sig);
+      if (c.running && stageOf(c) == stage) c.process->signal(sig);
     }
     if (stage + 1 < stages) {
       waitFor(stage, std::min(until, Clock::now() + grace / static_cast<int>(stages)));
@@ -321,51 +248,16 @@ int ChildSet::shutdown(int sig, std::chrono::milliseconds grace,
 }
 
 void ChildSet::killAllNow() {
-  bool any = false;
   std::vector<pid_t> killed;
   for (auto& c : children_) {
     if (!c.running) continue;
-    kill(-c.pid, SIGKILL);
-    int status = 0;
-    while (waitpid(c.pid, &status, 0) < 0 && errno == EINTR) {
-    }
+    c.status = c.process->kill9();  // the whole group
     c.running = false;
-    c.status = status;
     drain(c);
     ++killed_;
     killed.push_back(c.pid);
-    any = true;
   }
-  if (!any) return;
-  // The killed processes could not remove their Fast DDS shared-memory segments and ports.
-  const pid_t pid = fork();
-  if (pid == 0) {
-    const int devnull = open("/dev/null", O_WRONLY);
-    if (devnull >= 0) {
-      dup2(devnull, STDOUT_FILENO);
-      dup2(devnull, STDERR_FILENO);
-    }
-    const sigset_t set = handledSignals();
-    sigprocmask(SIG_UNBLOCK, &set, nullptr);
-    execlp("fastdds", "fastdds", "shm", "clean", static_cast<char*>(nullptr));
-    _exit(127);
-  }
-  int status = 0;
-  if (pid > 0) {
-    while (waitpid(pid, &status, 0) < 0 && errno == EINTR) {
-    }
-  }
-  if (pid > 0 && WIFEXITED(status) && WEXITSTATUS(status) == 0) {
-    log("cleaned the killed processes' shared memory (fastdds shm clean)");
-  } else {
-    log("could not run `fastdds shm clean` (" + (pid > 0 ? describeStatus(status) : "fork failed") +
-            "): /dev/shm/fastrtps_* of the killed processes may remain",
-        true);
-  }
-  if (const int n = dds::removeDataSharingSegments(killed); n > 0) {
-    log("removed " + std::to_string(n) + " data-sharing segment(s) of the killed processes " +
-        "(/dev/shm/fast_datasharing_*)");
-  }
+  if (!killed.empty() && after_kill_) after_kill_(killed);
 }
 
 bool ChildSet::allExitedCleanly() const {
@@ -380,4 +272,4 @@ bool ChildSet::allExitedCleanly() const {
   return true;
 }
 
-}  // namespace pkm::cli
+}  // namespace pkm::process

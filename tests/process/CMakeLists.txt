@@ -1,0 +1,3 @@
+add_executable(test_process test_process.cpp)
+target_link_libraries(test_process PRIVATE pkm::process GTest::gtest_main pkm_warnings)
+pkm_unit_test(test_process)
