@@ -210,25 +210,38 @@ TEST(Process, FindExecutableSearchesPath) {
 
 // The supervisor. Its constructor blocks SIGINT / SIGTERM / SIGHUP / SIGCHLD for this thread
 // (they go to its signalfd): last in this file, by name order too.
-TEST(ZChildSet, ReportsExitsAndKillsWhatDoesNotStop) {
+TEST(ZChildSet, PrefixesOutputReportsExitsAndKillsWhatDoesNotStop) {
   std::vector<pid_t> killed;
+  std::string out, err;
   pid_t stubborn_pid = -1;
   {
     ChildSet set;
     set.setAfterKill([&](const std::vector<pid_t>& pids) { killed = pids; });
-    set.start({"quick", "/bin/sh", {"-c", "exit 4"}});
-    stubborn_pid =
-        set.start({"stubborn", "/bin/sh", {"-c", "trap '' TERM; while :; do sleep 0.05; done"}});
+    set.setOutput([&](const std::string& text, bool to_err) { (to_err ? err : out) += text; });
+    set.start({"quick", "/bin/sh", {"-c", "echo one; echo two >&2; printf three; exit 4"}});
+    stubborn_pid = set.start(
+        {"stubborn", "/bin/sh", {"-c", "trap '' TERM; echo ready; while :; do sleep 0.05; done"}});
     ChildEvent e;
     for (int i = 0; i < 100 && e.kind != ChildEvent::kExited; ++i) e = set.pump(100ms);
     ASSERT_EQ(e.kind, ChildEvent::kExited);
     EXPECT_EQ(e.name, "quick");
     EXPECT_EQ(exitCode(e.status), 4);
     EXPECT_EQ(set.running(), 1);
+    // Its lines, prefixed, the partial last one completed, before the news of its exit.
+    const auto one = out.find("[quick] one\n"), three = out.find("[quick] three\n");
+    EXPECT_TRUE(one != std::string::npos && three != std::string::npos && one < three) << out;
+    EXPECT_NE(err.find("[quick] two\n"), std::string::npos) << err;
+    // The stubborn one ignores SIGTERM once it has said so.
+    for (int i = 0; i < 100 && out.find("[stubborn] ready\n") == std::string::npos; ++i) {
+      set.pump(100ms);
+    }
+    ASSERT_NE(out.find("[stubborn] ready\n"), std::string::npos) << out;
     EXPECT_EQ(set.shutdown(SIGTERM, 300ms), 1);  // the stubborn one had to be killed
     EXPECT_EQ(set.running(), 0);
     EXPECT_FALSE(set.allExitedCleanly());
     EXPECT_EQ(killed, std::vector<pid_t>{stubborn_pid});
+    EXPECT_NE(err.find("[launch] stubborn did not stop in time: SIGKILL\n"), std::string::npos)
+        << err;
   }
   EXPECT_TRUE(reapedAndGone(stubborn_pid));
   EXPECT_TRUE(procChildren().empty());

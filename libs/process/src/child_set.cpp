@@ -70,6 +70,10 @@ pid_t ChildSet::start(const ChildSpec& spec) {
 }
 
 void ChildSet::writeLocked(int fd, const std::string& s) {
+  if (sink_) {
+    sink_(s, fd == STDERR_FILENO);
+    return;
+  }
   std::size_t done = 0;
   while (done < s.size()) {
     const ssize_t n = write(fd, s.data() + done, s.size() - done);
@@ -134,7 +138,7 @@ ChildEvent ChildSet::pump(std::chrono::milliseconds timeout) {
         owners.emplace_back(&c, 2);
       }
     }
-    const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(until - Clock::now());
+    const auto left = std::chrono::ceil<std::chrono::milliseconds>(until - Clock::now());
     if (left.count() <= 0) return {};
     const int n = poll(fds.data(), fds.size(), static_cast<int>(left.count()));
     if (n < 0 && errno != EINTR)

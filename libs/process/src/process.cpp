@@ -233,7 +233,7 @@ bool Process::pumpOnce(Clock::time_point until) {
   }
   const bool without_pidfd = !status_ && pid_fd_ < 0;
   if (n == 0 && !without_pidfd) return false;  // nothing left to wait for
-  const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(until - Clock::now());
+  const auto left = std::chrono::ceil<std::chrono::milliseconds>(until - Clock::now());
   if (left.count() <= 0) return false;
   const int ms =
       static_cast<int>(without_pidfd ? std::min<long long>(left.count(), 10) : left.count());

@@ -70,6 +70,13 @@ class ChildSet {
   /// True if every child exited with status 0 or by the signal shutdown() sent.
   bool allExitedCleanly() const;
 
+  /// Where the prefixed output and log() lines go instead of stdout / stderr (err: they
+  /// would have gone to stderr); called under the output lock, from pump() or log().
+  void setOutput(std::function<void(const std::string& text, bool err)> sink) {
+    std::lock_guard lock(out_mutex_);
+    sink_ = std::move(sink);
+  }
+
   /// Called (on the supervising thread) with the pids of the children it had to SIGKILL.
   void setAfterKill(std::function<void(const std::vector<pid_t>&)> hook) {
     after_kill_ = std::move(hook);
@@ -98,6 +105,7 @@ class ChildSet {
   int killed_ = 0;
   mutable std::mutex out_mutex_;
   std::function<void(const std::vector<pid_t>&)> after_kill_;
+  std::function<void(const std::string&, bool)> sink_;
 };
 
 }  // namespace pkm::process
