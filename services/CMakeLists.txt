@@ -7,6 +7,7 @@ add_subdirectory(drive-emulator)
 add_subdirectory(estimator)
 add_subdirectory(controller)
 add_subdirectory(supervisor)
+add_subdirectory(stack_client)
 add_subdirectory(pkm)
 
 # What the main job (deploy/scripts/run-main.sh) runs: the services and the `pkm` command line,

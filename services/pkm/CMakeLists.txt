@@ -10,13 +10,12 @@ target_link_libraries(pkm PRIVATE pkm_cli_common pkm::plot pkm::sim pkm::dynamic
 target_link_libraries(pkm PRIVATE pkm::closed_loop pkm::control_config)
 
 # The stack's commands (topics, echo, status, operator, trajectories, launch) over pkm::dds.
+# The client side (operator / trajectory protocol, topic monitor, readiness, topic table and
+# JSON) is pkm::stack_client (services/stack_client); the process supervisor is pkm::process.
 target_sources(pkm PRIVATE cmd_topics.cpp cmd_status.cpp cmd_operator.cpp cmd_trajectory.cpp
-                           cmd_launch.cpp dds_topic_table.cpp dds_message_json.cpp
-                           dds_cli_options.cpp dds_commander.cpp
-                           dds_tracking_recorder.cpp dds_stack_readiness.cpp launch_binaries.cpp
-                           launch_demo.cpp dds_fastdds_workaround.cpp
-                           dds_sanitizer_defaults.cpp)
-target_link_libraries(pkm PRIVATE pkm::dds pkm::process)
+                           cmd_launch.cpp dds_cli_options.cpp dds_tracking_recorder.cpp
+                           launch_binaries.cpp launch_demo.cpp dds_sanitizer_defaults.cpp)
+target_link_libraries(pkm PRIVATE pkm::dds pkm::stack_client pkm::process)
 
 # pkm record / replay / plot: MCAP files with the IDL text as each type's omgidl schema,
 # embedded from idl/pkm_msgs.idl into a header generated in the build tree.

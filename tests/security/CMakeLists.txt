@@ -1,12 +1,10 @@
 # DDS Security over the real services, the pkm command line and real DDS, with a PKI made by
 # deploy/security/make-pki.sh in a temporary directory (openssl).
 add_executable(test_security test_security.cpp
-               ${PROJECT_SOURCE_DIR}/services/pkm/dds_fastdds_workaround.cpp
                ${PROJECT_SOURCE_DIR}/services/pkm/dds_sanitizer_defaults.cpp)
 target_include_directories(test_security PRIVATE ${PROJECT_SOURCE_DIR}/tests/common
-                                                 ${PROJECT_SOURCE_DIR}/tests/stack_cli
-                                                 ${PROJECT_SOURCE_DIR}/services/pkm)
-target_link_libraries(test_security PRIVATE pkm::dds fastrtps nlohmann_json::nlohmann_json
+                                                 ${PROJECT_SOURCE_DIR}/tests/stack_cli)
+target_link_libraries(test_security PRIVATE pkm::stack_client pkm::process pkm::dds fastrtps nlohmann_json::nlohmann_json
                                             GTest::gtest pkm_warnings)
 target_compile_definitions(test_security PRIVATE
     PKM_EXE="$<TARGET_FILE:pkm>"

@@ -2,12 +2,11 @@
 # launch) over real DDS with real processes, and of the deployment files.
 
 # Stand-in service executables for `pkm launch` (symlinked as pkm-sim-gateway etc.).
-# The test processes take the CLI's Fast DDS 2.9 workaround and sanitizer defaults too.
-set(PKM_FASTDDS_WORKAROUND ${PROJECT_SOURCE_DIR}/services/pkm/dds_fastdds_workaround.cpp
-                           ${PROJECT_SOURCE_DIR}/services/pkm/dds_sanitizer_defaults.cpp)
+# The test processes take the CLI's Fast DDS 2.9 workaround (pkm::stack_client) and sanitizer
+# defaults too.
+set(PKM_FASTDDS_WORKAROUND ${PROJECT_SOURCE_DIR}/services/pkm/dds_sanitizer_defaults.cpp)
 add_executable(pkm_fake_service fake_service.cpp ${PKM_FASTDDS_WORKAROUND})
-target_include_directories(pkm_fake_service PRIVATE ${PROJECT_SOURCE_DIR}/services/pkm)
-target_link_libraries(pkm_fake_service PRIVATE pkm::dds fastrtps pkm_warnings)
+target_link_libraries(pkm_fake_service PRIVATE pkm::stack_client pkm::dds fastrtps pkm_warnings)
 
 set(PKM_STACK_CLI_DEFS
     PKM_EXE="$<TARGET_FILE:pkm>"
@@ -21,15 +20,11 @@ endif()
 
 foreach(name test_stack_cli test_stack_launch test_deploy)
   add_executable(${name} ${name}.cpp ${PKM_FASTDDS_WORKAROUND})
-  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/tests/common
-                                             ${PROJECT_SOURCE_DIR}/services/pkm)
-  target_link_libraries(${name} PRIVATE pkm::dds fastrtps nlohmann_json::nlohmann_json yaml-cpp
-                        GTest::gtest_main pkm_warnings)
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/tests/common)
+  # pkm::stack_client: gatewayReflects() is tested directly (test_stack_cli).
+  target_link_libraries(${name} PRIVATE pkm::stack_client pkm::process pkm::dds fastrtps
+                        nlohmann_json::nlohmann_json yaml-cpp GTest::gtest_main pkm_warnings)
   target_compile_definitions(${name} PRIVATE ${PKM_STACK_CLI_DEFS})
-  if(name STREQUAL "test_stack_cli")  # gatewayReflects() is tested directly
-    target_sources(${name} PRIVATE ${PROJECT_SOURCE_DIR}/services/pkm/dds_commander.cpp
-                                   ${PROJECT_SOURCE_DIR}/services/pkm/dds_message_json.cpp)
-  endif()
   add_dependencies(${name} pkm pkm_fake_service)
   gtest_discover_tests(${name} PROPERTIES LABELS cli)
 endforeach()
