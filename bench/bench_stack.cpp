@@ -23,7 +23,6 @@
 //                    [--ros2-names]       (ROS 2 topic and type names; $PKM_ROS2_NAMES=1 too)
 
 #include <sched.h>
-#include <sys/wait.h>
 #include <time.h>
 #include <unistd.h>
 
@@ -40,6 +39,7 @@
 #include <vector>
 
 #include "pkm/dds/security.hpp"
+#include "pkm/process/process.hpp"
 #include "stack_harness.hpp"
 
 namespace {
@@ -103,12 +103,10 @@ Percentiles percentiles(std::vector<double> v) {
 }
 
 Percentiles pingPong(int domain, int count) {
-  const pid_t child = fork();
-  if (child == 0) {
-    execl("/proc/self/exe", "bench_stack", "--pong", std::to_string(domain).c_str(),
-          std::to_string(count + 200).c_str(), static_cast<char*>(nullptr));
-    _exit(127);
-  }
+  process::Options po;  // this executable as the pong side (output: the bench's own)
+  po.argv = {"/proc/self/exe", "--pong", std::to_string(domain), std::to_string(count + 200)};
+  po.output = process::Options::Output::kInherit;
+  process::Process pong_process(std::move(po));
   std::vector<double> rtt;
   {
     dds::Participant p(opts(domain, "bench-ping"));
@@ -134,8 +132,7 @@ Percentiles pingPong(int domain, int count) {
       std::this_thread::sleep_for(1ms);  // pace like the 1 kHz loop
     }
   }
-  int status = 0;
-  waitpid(child, &status, 0);
+  if (!pong_process.wait(150s)) pong_process.kill9();  // it gives up by itself after 120 s
   if (rtt.empty()) return {0, 0, 0, 0};
   return percentiles(rtt);
 }

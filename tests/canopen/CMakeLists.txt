@@ -36,7 +36,7 @@ if(TARGET pkm-drive-gateway AND TARGET pkm-drive-emulator AND TARGET pkm-supervi
 add_executable(test_drive_processes test_drive_processes.cpp)
 target_include_directories(test_drive_processes PRIVATE ${PROJECT_SOURCE_DIR}/tests/stack
                                                         ${PROJECT_SOURCE_DIR}/tests/common)
-target_link_libraries(test_drive_processes PRIVATE pkm_drive_emulator_node pkm::dds nlohmann_json::nlohmann_json
+target_link_libraries(test_drive_processes PRIVATE pkm_drive_emulator_node pkm::dds pkm::process nlohmann_json::nlohmann_json
                                                    GTest::gtest_main pkm_warnings)
 target_compile_definitions(test_drive_processes PRIVATE
     PKM_RIG_CONFIG="${PROJECT_SOURCE_DIR}/deploy/config/hkust-rig.yaml"

@@ -4,10 +4,7 @@
 // a drive_command, like pkm-controller does. The stack harness (tests/stack) starts the other
 // services; the drive gateway takes the sim gateway's place there (PKM_SIM_GATEWAY).
 
-#include <fcntl.h>
 #include <signal.h>
-#include <sys/prctl.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <chrono>
@@ -20,51 +17,37 @@
 #include <vector>
 
 #include "control_socket.hpp"
+#include "pkm/process/process.hpp"
 #include "stack_harness.hpp"
 
 namespace pkm::test {
 
-/// A child process with its output in a log file; SIGTERM and reaped on destruction.
+/// A child process with its output in a log file (pkm::process); SIGTERM and reaped on
+/// destruction.
 class Child {
  public:
-  Child(std::vector<std::string> args, std::string log) : log_(std::move(log)) {
-    // Everything prepared before fork(): the test has DDS threads, so the child may only make
-    // async-signal-safe calls until it execs (no allocation, no stdio).
-    const int fd = open(log_.c_str(), O_WRONLY | O_CREAT | O_APPEND | O_CLOEXEC, 0644);
-    std::vector<char*> argv;
-    for (auto& a : args) argv.push_back(a.data());
-    argv.push_back(nullptr);
-    pid_ = fork();
-    if (pid_ == 0) {
-      prctl(PR_SET_PDEATHSIG, SIGKILL);  // a test that dies takes its processes with it
-      if (fd >= 0) {
-        dup2(fd, STDOUT_FILENO);
-        dup2(fd, STDERR_FILENO);
-      }
-      execv(argv[0], argv.data());
-      _exit(127);
-    }
-    if (fd >= 0) close(fd);
-  }
+  Child(std::vector<std::string> args, std::string log)
+      : log_(std::move(log)), process_(options(std::move(args), log_)) {}
   ~Child() { stop(); }
   Child(const Child&) = delete;
   Child& operator=(const Child&) = delete;
-  int stop() {
-    if (pid_ <= 0) return -1;
-    kill(pid_, SIGTERM);
-    int status = 0;
-    waitpid(pid_, &status, 0);
-    pid_ = -1;
-    return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-  }
+  /// SIGTERM and wait (SIGKILL after 30 s); the exit status or 128 + the signal.
+  int stop() { return process::exitCode(process_.stop(SIGTERM, std::chrono::seconds(30))); }
   std::string log() const {
     std::ifstream in(log_);
     return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   }
 
  private:
+  static process::Options options(std::vector<std::string> args, const std::string& log) {
+    process::Options o;
+    o.argv = std::move(args);
+    o.output = process::Options::Output::kFile;
+    o.log_file = log;
+    return o;
+  }
   std::string log_;
-  pid_t pid_ = -1;
+  process::Process process_;
 };
 
 class Emulator {

@@ -24,7 +24,7 @@ target_link_libraries(fastdds_typeless_probe PRIVATE fastrtps fastcdr pkm_warnin
 add_executable(test_interop test_interop.cpp)
 target_include_directories(test_interop PRIVATE ${PROJECT_SOURCE_DIR}/tests/common
                                                 ${PROJECT_SOURCE_DIR}/tests/stack)
-target_link_libraries(test_interop PRIVATE pkm::dds GTest::gtest pkm_warnings)
+target_link_libraries(test_interop PRIVATE pkm::dds pkm::process GTest::gtest pkm_warnings)
 target_compile_definitions(test_interop PRIVATE
     PKM_RIG_CONFIG="${PROJECT_SOURCE_DIR}/deploy/config/hkust-rig.yaml"
     PKM_PROFILES="${PROJECT_SOURCE_DIR}/deploy/dds/pkm-profiles.xml"
@@ -58,7 +58,7 @@ add_dependencies(test_dds_statistics pkm_statistics_headers pkm-sim-gateway pkm-
 target_include_directories(test_dds_statistics SYSTEM PRIVATE ${PKM_STATISTICS_OUT})
 target_include_directories(test_dds_statistics PRIVATE ${PROJECT_SOURCE_DIR}/tests/common
                                                        ${PROJECT_SOURCE_DIR}/tests/stack)
-target_link_libraries(test_dds_statistics PRIVATE pkm::dds fastrtps fastcdr GTest::gtest
+target_link_libraries(test_dds_statistics PRIVATE pkm::dds pkm::process fastrtps fastcdr GTest::gtest
                                                   pkm_warnings)
 target_compile_definitions(test_dds_statistics PRIVATE
     PKM_RIG_CONFIG="${PROJECT_SOURCE_DIR}/deploy/config/hkust-rig.yaml"
@@ -131,7 +131,7 @@ target_compile_options(cyclone_ros2_probe PRIVATE -Wall -Wextra $<$<BOOL:${PKM_W
 add_executable(test_ros2_names test_ros2_names.cpp)
 target_include_directories(test_ros2_names PRIVATE ${PROJECT_SOURCE_DIR}/tests/common
                                                    ${PROJECT_SOURCE_DIR}/tests/stack)
-target_link_libraries(test_ros2_names PRIVATE pkm::dds GTest::gtest nlohmann_json::nlohmann_json
+target_link_libraries(test_ros2_names PRIVATE pkm::dds pkm::process GTest::gtest nlohmann_json::nlohmann_json
                                               pkm_warnings)
 target_compile_definitions(test_ros2_names PRIVATE
     PKM_RIG_CONFIG="${PROJECT_SOURCE_DIR}/deploy/config/hkust-rig.yaml"

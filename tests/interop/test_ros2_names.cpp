@@ -7,11 +7,8 @@
 // idl/pkm_msgs.idl: one message per struct, the same fields in the same order with the types
 // whose CDR is the same, and the enums' values as constants.
 
-#include <fcntl.h>
 #include <gtest/gtest.h>
 #include <signal.h>
-#include <sys/prctl.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -25,6 +22,7 @@
 #include <string>
 #include <vector>
 
+#include "pkm/process/process.hpp"
 #include "private_network.hpp"
 #include "run_command.hpp"
 #include "stack_harness.hpp"
@@ -183,54 +181,33 @@ TEST(Ros2Package, PackageXmlIsAValidAmentInterfacePackageNamedPkm) {
 // The probe, started in the background (killed with the test if it dies).
 class Probe {
  public:
-  Probe(int domain, const std::string& ready, const std::string& out) {
-    std::vector<std::string> args = {PKM_CYCLONE_ROS2_PROBE, std::to_string(domain), ready, out,
-                                     "120"};
-    log_ = out + ".log";
-    const int fd = open(log_.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-    std::vector<char*> argv;
-    for (auto& a : args) argv.push_back(a.data());
-    argv.push_back(nullptr);
-    pid_ = fork();
-    if (pid_ == 0) {
-      prctl(PR_SET_PDEATHSIG, SIGKILL);
-      if (fd >= 0) {
-        dup2(fd, STDOUT_FILENO);
-        dup2(fd, STDERR_FILENO);
-      }
-      execv(argv[0], argv.data());
-      _exit(127);
-    }
-    if (fd >= 0) close(fd);
-  }
-  ~Probe() {
-    if (pid_ > 0) stop();
-  }
+  Probe(int domain, const std::string& ready, const std::string& out)
+      : log_(out + ".log"), process_(options(domain, ready, out, log_)) {}
   /// SIGTERM, then its exit status (-1: had to be killed).
   int stop() {
-    kill(pid_, SIGTERM);
-    int status = 0;
-    for (int i = 0; i < 1000; ++i) {  // 10 s
-      if (waitpid(pid_, &status, WNOHANG) == pid_) {
-        pid_ = -1;
-        return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-      }
-      usleep(10000);  // reaping a child, not synchronising with it
+    process_.signal(SIGTERM);
+    const auto status = process_.wait(10s);
+    if (!status) {
+      process_.kill9();
+      return -1;
     }
-    kill(pid_, SIGKILL);
-    waitpid(pid_, &status, 0);
-    pid_ = -1;
-    return -1;
+    return process::exitCode(*status);
   }
-  bool running() {
-    int status = 0;
-    return pid_ > 0 && waitpid(pid_, &status, WNOHANG) == 0;
-  }
+  bool running() { return process_.running(); }
   std::string log() const { return readFile(log_); }
 
  private:
-  pid_t pid_ = -1;
+  static process::Options options(int domain, const std::string& ready, const std::string& out,
+                                  const std::string& log) {
+    std::remove(log.c_str());
+    process::Options o;
+    o.argv = {PKM_CYCLONE_ROS2_PROBE, std::to_string(domain), ready, out, "120"};
+    o.output = process::Options::Output::kFile;
+    o.log_file = log;
+    return o;
+  }
   std::string log_;
+  process::Process process_;
 };
 
 std::vector<Json> jsonLines(const std::string& text) {

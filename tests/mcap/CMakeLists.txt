@@ -1,5 +1,5 @@
 add_executable(test_mcap test_mcap.cpp)
-target_link_libraries(test_mcap PRIVATE pkm::mcap GTest::gtest_main pkm_warnings)
+target_link_libraries(test_mcap PRIVATE pkm::mcap pkm::process GTest::gtest_main pkm_warnings)
 pkm_unit_test(test_mcap)
 
 # pkm record / replay / plot over a real lock-step demo stack, judged by @mcap/core and

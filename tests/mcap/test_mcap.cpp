@@ -20,6 +20,7 @@
 #include "pkm/mcap/crc32.hpp"
 #include "pkm/mcap/reader.hpp"
 #include "pkm/mcap/writer.hpp"
+#include "pkm/process/process.hpp"
 
 namespace pkm::mcap {
 namespace {
@@ -212,9 +213,9 @@ TEST(Mcap, UnwritablePathIsAClearError) {
 TEST(Mcap, WriteFailureLeavesAReadableFileOfWhatFitted) {
   for (const rlim_t limit : {rlim_t{3000}, rlim_t{20000}, rlim_t{100000}}) {
     const std::string path = tempPath("full_" + std::to_string(limit) + ".mcap");
-    const pid_t pid = fork();
-    ASSERT_GE(pid, 0);
-    if (pid == 0) {
+    // In a copy of this process (the limit is its own), which ends with _exit: the writer is
+    // not closed, the file is what the failed write left. Exit 3 says "failed as expected".
+    const int status = process::runForked([&]() -> int {
       signal(SIGXFSZ, SIG_IGN);
       const rlimit r{limit, limit};
       setrlimit(RLIMIT_FSIZE, &r);
@@ -227,14 +228,12 @@ TEST(Mcap, WriteFailureLeavesAReadableFileOfWhatFitted) {
           w.write(0, static_cast<std::uint64_t>(i), static_cast<std::uint64_t>(i), p.data(),
                   p.size());
         } catch (const McapError& e) {
-          // The reason names the system error; exit 3 says "failed as expected".
+          // The reason names the system error.
           _exit(std::string(e.what()).find("File too large") != std::string::npos ? 3 : 4);
         }
       }
       _exit(5);
-    }
-    int status = 0;
-    waitpid(pid, &status, 0);
+    });
     ASSERT_TRUE(WIFEXITED(status));
     ASSERT_EQ(WEXITSTATUS(status), 3) << "limit " << limit;
     const auto bytes = slurp(path);

@@ -3,7 +3,7 @@ add_executable(test_stack test_stack_tracking.cpp test_stack_faults.cpp
                           test_stack_first_trajectory.cpp)
 target_include_directories(test_stack PRIVATE ${PROJECT_SOURCE_DIR}/tests/common
                                               ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(test_stack PRIVATE pkm::dds pkm::kinematics pkm::model nlohmann_json::nlohmann_json GTest::gtest_main
+target_link_libraries(test_stack PRIVATE pkm::dds pkm::process pkm::kinematics pkm::model nlohmann_json::nlohmann_json GTest::gtest_main
                                          pkm_warnings)
 target_compile_definitions(test_stack PRIVATE
     PKM_RIG_CONFIG="${PROJECT_SOURCE_DIR}/deploy/config/hkust-rig.yaml"

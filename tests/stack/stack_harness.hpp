@@ -3,14 +3,12 @@
 // them over real DDS (no mocked middleware): operator commands, trajectories, and readers of
 // what the stack publishes. Waiting is on DDS data with timeouts, never on sleeps.
 
-#include <fcntl.h>
 #include <signal.h>
-#include <sys/prctl.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <chrono>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <functional>
 #include <map>
@@ -22,6 +20,7 @@
 #include "pkm/dds/endpoint.hpp"
 #include "pkm/dds/participant.hpp"
 #include "pkm/dds/shm_cleanup.hpp"
+#include "pkm/process/process.hpp"
 
 namespace pkm::test {
 
@@ -53,7 +52,7 @@ class Stack {
         security_dir_(std::move(security_dir)),
         domain_(static_cast<int>(20 + getpid() % 150)),
         dir_("/tmp/pkm-stack-" + std::to_string(getpid()) + "-" + std::to_string(++instances())) {
-    std::system(("mkdir -p " + dir_).c_str());
+    std::filesystem::create_directories(dir_);
     dds::ParticipantOptions o;
     o.profiles_file = PKM_PROFILES;
     o.domain = domain_;
@@ -84,11 +83,9 @@ class Stack {
   }
 
   ~Stack() {
-    for (auto& [name, pid] : pids_) {
-      if (pid > 0) kill(pid, SIGTERM);
-    }
-    for (auto& [name, pid] : pids_) {
-      if (pid > 0) reap(name, 5000);
+    for (auto& [name, p] : procs_) p->signal(SIGTERM);
+    for (auto& [name, p] : procs_) {
+      if (!p->wait(5s)) p->kill9();
     }
     // Endpoints before their participant (members would go in the opposite order).
     op.reset();
@@ -116,25 +113,12 @@ class Stack {
     }
     args.insert(args.end(), common_args_.begin(), common_args_.end());
     args.insert(args.end(), extra.begin(), extra.end());
-    const std::string log = dir_ + "/" + name + ".log";
-    // Everything the child needs is prepared before fork(): the parent has DDS threads, so the
-    // child may only make async-signal-safe calls (dup2, execv, _exit) until it execs.
-    const int fd = open(log.c_str(), O_WRONLY | O_CREAT | O_APPEND | O_CLOEXEC, 0644);
-    std::vector<char*> argv;
-    for (auto& a : args) argv.push_back(a.data());
-    argv.push_back(nullptr);
-    const pid_t pid = fork();
-    if (pid == 0) {
-      prctl(PR_SET_PDEATHSIG, SIGKILL);  // a test that dies takes its stack with it
-      if (fd >= 0) {
-        dup2(fd, STDOUT_FILENO);
-        dup2(fd, STDERR_FILENO);
-      }
-      execv(argv[0], argv.data());
-      _exit(127);
-    }
-    if (fd >= 0) close(fd);
-    pids_[name] = pid;
+    process::Options o;
+    o.argv = std::move(args);
+    o.output = process::Options::Output::kFile;  // appended: a restarted service's too
+    o.log_file = dir_ + "/" + name + ".log";
+    o.parent_death_signal = SIGKILL;  // a test that dies takes its stack with it
+    procs_[name] = std::make_unique<process::Process>(std::move(o));
   }
 
   /// Arguments every service started from now on gets (e.g. --rt-priority N).
@@ -146,24 +130,29 @@ class Stack {
 
   /// kill -9 (or another signal) one service and reap it.
   void kill9(const std::string& name) {
-    const pid_t pid = pids_.at(name);
-    kill(pid, SIGKILL);
-    reap(name, 5000);
+    process::Process& p = *procs_.at(name);
+    p.kill9();
     // A killed participant leaves its shared-memory segments and port locks behind; a later
     // participant that reuses the port can stall on them. Remove the dead ones.
-    std::system("fastdds shm clean > /dev/null 2>&1");
-    dds::removeDataSharingSegments({pid});
+    dds::cleanAfterKill({p.pid()});
   }
 
-  /// Exit status of a stopped service (SIGTERM then wait).
+  /// Exit status of a stopped service (SIGTERM then wait): the exit status, 128 + the signal
+  /// that ended it, or -1 if it did not stop within 10 s (then killed).
   int stop(const std::string& name) {
-    kill(pids_.at(name), SIGTERM);
-    return reap(name, 10000);
+    process::Process& p = *procs_.at(name);
+    p.signal(SIGTERM);
+    const auto status = p.wait(10s);
+    if (!status) {
+      p.kill9();
+      return -1;
+    }
+    return process::exitCode(*status);
   }
 
   std::string logs() const {
     std::ostringstream all;
-    for (const auto& [name, pid] : pids_) {
+    for (const auto& [name, p] : procs_) {
       std::ifstream in(dir_ + "/" + name + ".log");
       all << "----- " << name << " -----\n" << in.rdbuf() << "\n";
     }
@@ -179,8 +168,8 @@ class Stack {
     // supervisor and gateway are matched, or the one that matched late would miss it.
     int want = 0;
     for (const char* n : {"supervisor", "gateway"}) {
-      const auto it = pids_.find(n);
-      want += it != pids_.end() && it->second > 0 ? 1 : 0;
+      const auto it = procs_.find(n);
+      want += it != procs_.end() && !it->second->status() ? 1 : 0;  // started, not stopped
     }
     op->waitForReaders(want, 10s);
     op->write(c);
@@ -220,22 +209,6 @@ class Stack {
   std::unique_ptr<dds::Reader<msg::DriveCommand>> drive_command;
 
  private:
-  int reap(const std::string& name, int timeout_ms) {
-    const pid_t pid = pids_.at(name);
-    int status = 0;
-    for (int waited = 0; waited < timeout_ms; waited += 10) {
-      if (waitpid(pid, &status, WNOHANG) == pid) {
-        pids_[name] = -1;
-        return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-      }
-      usleep(10000);  // reaping a child, not synchronising with it
-    }
-    kill(pid, SIGKILL);
-    waitpid(pid, &status, 0);
-    pids_[name] = -1;
-    return -1;
-  }
-
   std::string config_;
   bool lockstep_;
   bool ros2_names_;
@@ -244,7 +217,7 @@ class Stack {
   int domain_;
   std::string dir_;
   std::unique_ptr<dds::Participant> participant_;
-  std::map<std::string, pid_t> pids_;
+  std::map<std::string, std::unique_ptr<process::Process>> procs_;
   std::uint64_t op_sequence_ = 0;
 };
 

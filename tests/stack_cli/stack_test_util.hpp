@@ -1,24 +1,22 @@
 #pragma once
 // Helpers of the stack CLI tests: a DDS domain of this test process's own, child processes
-// with their output read through pipes (poll, no sleeps), and waiting for a pid to be gone.
+// with their output read through pipes (pkm::process: poll, no sleeps), and waiting for a
+// pid to be gone.
 
 #include <fcntl.h>
 #include <poll.h>
-#include <signal.h>
 #include <sys/file.h>
 #include <sys/syscall.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
-#include <algorithm>
 #include <cerrno>
 #include <chrono>
-#include <cstdlib>
 #include <string>
 #include <vector>
 
 #include "dds_fastdds_workaround.hpp"
 #include "pkm/dds/participant.hpp"
+#include "pkm/process/process.hpp"
 
 namespace pkm::test {
 
@@ -46,110 +44,39 @@ inline dds::ParticipantOptions testParticipant(const std::string& name) {
   return o;
 }
 
-/// A child process with stdout and stderr on pipes.
+/// A child process with stdout and stderr on pipes (pkm::process), SIGKILLed and reaped on
+/// destruction. env: "NAME=value" entries on top of this process's environment.
 class Child {
  public:
-  explicit Child(const std::vector<std::string>& argv, const std::vector<std::string>& env = {}) {
-    int out[2], err[2];
-    if (pipe(out) != 0 || pipe(err) != 0) return;
-    pid_ = fork();
-    if (pid_ == 0) {
-      for (const auto& e : env) putenv(const_cast<char*>(e.c_str()));
-      dup2(out[1], STDOUT_FILENO);
-      dup2(err[1], STDERR_FILENO);
-      close(out[0]);
-      close(err[0]);
-      std::vector<char*> args;
-      for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
-      args.push_back(nullptr);
-      execv(args[0], args.data());
-      _exit(127);
-    }
-    close(out[1]);
-    close(err[1]);
-    out_fd_ = out[0];
-    err_fd_ = err[0];
-  }
-  ~Child() {
-    if (pid_ > 0 && !exited_) {
-      kill(pid_, SIGKILL);
-      waitpid(pid_, nullptr, 0);
-    }
-    if (out_fd_ >= 0) close(out_fd_);
-    if (err_fd_ >= 0) close(err_fd_);
-  }
-  Child(const Child&) = delete;
-  Child& operator=(const Child&) = delete;
+  explicit Child(const std::vector<std::string>& argv, const std::vector<std::string>& env = {})
+      : process_(options(argv, env)) {}
 
-  pid_t pid() const { return pid_; }
-  const std::string& out() const { return out_; }
-  const std::string& err() const { return err_; }
+  pid_t pid() const { return process_.pid(); }
+  const std::string& out() const { return process_.out(); }
+  const std::string& err() const { return process_.err(); }
 
   /// Reads output until `needle` is in stdout or stderr (true) or EOF / the safety timeout.
   bool readUntil(const std::string& needle, std::chrono::milliseconds timeout) {
-    const auto until = std::chrono::steady_clock::now() + timeout;
-    const auto seen = [&] {
-      return out_.find(needle) != std::string::npos || err_.find(needle) != std::string::npos;
-    };
-    while (!seen()) {
-      if (!pumpOnce(until)) return seen();
-    }
-    return true;
+    return process_.readUntil(needle, timeout);
   }
   /// Reads stdout until `lines` complete lines are there.
   bool readLines(std::size_t lines, std::chrono::milliseconds timeout) {
-    const auto until = std::chrono::steady_clock::now() + timeout;
-    while (static_cast<std::size_t>(std::count(out_.begin(), out_.end(), '\n')) < lines) {
-      if (!pumpOnce(until)) return false;
-    }
-    return true;
+    return process_.readLines(lines, timeout);
   }
   /// Reads output for at most `slice` (used to pace a test publisher while reading).
-  void pumpFor(std::chrono::milliseconds slice) {
-    pumpOnce(std::chrono::steady_clock::now() + slice);
-  }
+  void pumpFor(std::chrono::milliseconds slice) { process_.pumpFor(slice); }
   /// Reads all output to EOF and reaps the child; returns the waitpid status (-1 on timeout).
-  int wait(std::chrono::milliseconds timeout) {
-    const auto until = std::chrono::steady_clock::now() + timeout;
-    while (out_fd_ >= 0 || err_fd_ >= 0) {
-      if (!pumpOnce(until) && std::chrono::steady_clock::now() >= until) return -1;
-    }
-    int status = 0;
-    waitpid(pid_, &status, 0);
-    exited_ = true;
-    return status;
-  }
+  int wait(std::chrono::milliseconds timeout) { return process_.wait(timeout).value_or(-1); }
 
  private:
-  // One poll over both pipes; false on timeout or when both are closed.
-  bool pumpOnce(std::chrono::steady_clock::time_point until) {
-    pollfd fds[2] = {{out_fd_, POLLIN, 0}, {err_fd_, POLLIN, 0}};
-    if (out_fd_ < 0 && err_fd_ < 0) return false;
-    const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(
-        until - std::chrono::steady_clock::now());
-    if (left.count() <= 0) return false;
-    const int n = poll(fds, 2, static_cast<int>(left.count()));
-    if (n <= 0) return n < 0 && errno == EINTR;
-    for (int i = 0; i < 2; ++i) {
-      if (fds[i].revents == 0) continue;
-      int& fd = i == 0 ? out_fd_ : err_fd_;
-      char buf[4096];
-      const ssize_t r = read(fd, buf, sizeof buf);
-      if (r > 0) {
-        (i == 0 ? out_ : err_).append(buf, static_cast<std::size_t>(r));
-      } else {
-        close(fd);
-        fd = -1;
-      }
-    }
-    return true;
+  static process::Options options(const std::vector<std::string>& argv,
+                                  const std::vector<std::string>& env) {
+    process::Options o;
+    o.argv = argv;
+    o.env = env;
+    return o;
   }
-
-  pid_t pid_ = -1;
-  int out_fd_ = -1;
-  int err_fd_ = -1;
-  bool exited_ = false;
-  std::string out_, err_;
+  process::Process process_;
 };
 
 /// Waits (poll on a pidfd, no sleeps) until the process is gone; true if it is.
