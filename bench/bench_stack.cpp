@@ -38,6 +38,7 @@
 #include <thread>
 #include <vector>
 
+#include "dds_commander.hpp"
 #include "pkm/dds/security.hpp"
 #include "pkm/process/process.hpp"
 #include "stack_harness.hpp"
@@ -217,6 +218,23 @@ struct LoopFigures {
   bool ok = false;
 };
 
+// Enable (once the supervisor and the gateway confirm it) and the demo circle for `duration`
+// (once the supervisor accepts it), through the operator / trajectory client of `pkm enable` and
+// `pkm circle` (pkm::stack_client); false, with the reason on stdout, otherwise.
+bool enableAndCircle(test::Stack& stack, double duration) {
+  try {
+    cli::Commander commander(stack.participant(), 10s);
+    commander.operate(msg::OPERATOR_ENABLE);
+    // id 0: a fresh one; 2 readers: the supervisor and the controller.
+    const cli::Verdict v = commander.submit(test::circle(0, 0.30, 0.0, 0.08, 1.0, duration), 2);
+    if (!v.accepted) std::printf("the demo circle was rejected: %s\n", v.reason.c_str());
+    return v.accepted;
+  } catch (const std::exception& e) {
+    std::printf("%s\n%s\n", e.what(), stack.logs().c_str());
+    return false;
+  }
+}
+
 // The stack in real-time mode for `seconds` of the demo circle. The latency percentiles are the
 // gateway's histogram since it started (a second or so of start-up included); late cycles are
 // counted over the measured window only.
@@ -231,8 +249,7 @@ LoopFigures runLoop(const std::string& config, double seconds, int rt_priority) 
     std::printf("stack did not come up\n%s\n", stack.logs().c_str());
     return f;
   }
-  stack.operatorCommand(msg::OPERATOR_ENABLE);
-  stack.trajectory->write(test::circle(1, 0.30, 0.0, 0.08, 1.0, seconds + 5));
+  if (!enableAndCircle(stack, seconds + 5)) return f;
   msg::DriveStatus first, last;
   stack.waitFor<msg::DriveStatus>(
       *stack.drive_status, [](const auto&) { return true; }, 10s, &first);
@@ -264,9 +281,7 @@ double runLockstep(const std::string& config, double seconds, int rt_priority) {
     stack.setCommonArgs({"--rt-priority", std::to_string(rt_priority)});
   }
   stack.startAll();
-  if (!stack.waitMode(msg::MODE_READY, 60s)) return 0.0;
-  stack.operatorCommand(msg::OPERATOR_ENABLE);
-  stack.trajectory->write(test::circle(1, 0.30, 0.0, 0.08, 1.0, 1e6));
+  if (!stack.waitMode(msg::MODE_READY, 60s) || !enableAndCircle(stack, 1e6)) return 0.0;
   msg::DriveStatus a, b;
   stack.waitFor<msg::DriveStatus>(
       *stack.drive_status, [](const auto&) { return true; }, 10s, &a);
