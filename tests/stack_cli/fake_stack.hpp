@@ -3,7 +3,7 @@
 // command line: a supervisor that answers operator commands and trajectories, a controller
 // that "runs" accepted trajectories with a known, constant tracking error, and the cyclic
 // writers of the gateway and estimator. They speak the protocol of services/README.md as
-// the CLI documents it (services/pkm/dds_commander.hpp); they are not the real services.
+// the CLI documents it (services/stack_client/dds_commander.hpp); they are not the real services.
 
 #include <algorithm>
 #include <atomic>
