@@ -4,7 +4,9 @@
 #include "pkm/process/process.hpp"
 
 #include <gtest/gtest.h>
+#include <poll.h>
 #include <signal.h>
+#include <sys/syscall.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -139,6 +141,31 @@ TEST(Process, StopSendsTheSignalAndKillsAfterTheGrace) {
   EXPECT_TRUE(WIFSIGNALED(t));
   EXPECT_EQ(WTERMSIG(t), SIGKILL);
   EXPECT_TRUE(reapedAndGone(q.pid()));
+}
+
+TEST(Process, AChildDiesWithItsParent) {
+  int fds[2];
+  ASSERT_EQ(pipe(fds), 0);
+  const int status = runForked([&]() -> int {
+    Process p(shell("exec sleep 1000"));
+    const pid_t pid = p.pid();
+    const bool sent = write(fds[1], &pid, sizeof pid) == static_cast<ssize_t>(sizeof pid);
+    _exit(sent ? 0 : 1);  // no destructor: only the parent-death signal can end the sleep
+  });
+  close(fds[1]);
+  ASSERT_EQ(exitCode(status), 0);
+  pid_t grandchild = -1;
+  ASSERT_EQ(read(fds[0], &grandchild, sizeof grandchild), static_cast<ssize_t>(sizeof grandchild));
+  close(fds[0]);
+  // Not our child (reparented on its parent's exit): its end seen through a pidfd.
+  const int pidfd = static_cast<int>(syscall(SYS_pidfd_open, grandchild, 0));
+  if (pidfd < 0) {
+    EXPECT_EQ(errno, ESRCH);  // already gone and reaped
+  } else {
+    pollfd p{pidfd, POLLIN, 0};
+    EXPECT_EQ(poll(&p, 1, 10000), 1) << "pid " << grandchild << " outlived its parent";
+    close(pidfd);
+  }
 }
 
 TEST(Process, AnExecFailureIsExitStatus127WithTheReason) {

@@ -33,7 +33,9 @@ struct Options {
   std::string log_file;  ///< kFile
   /// The child leads a process group of its own (signal() then reaches its children too).
   bool own_process_group = false;
-  /// PR_SET_PDEATHSIG: sent to the child when the parent dies (0: none).
+  /// PR_SET_PDEATHSIG: sent to the child when the parent dies (0: none). The kernel sends it
+  /// when the *thread* that started the child exits: start long-lived children from a thread
+  /// that lives as long as they should (the main thread).
   int parent_death_signal = SIGKILL;
   /// stdin from /dev/null (no terminal input); false: the parent's.
   bool stdin_null = true;
