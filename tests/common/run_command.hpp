@@ -1,5 +1,7 @@
 #pragma once
-// Runs a command line (through /bin/sh) and captures its exit code, stdout and stderr.
+// Runs a command line (through /bin/sh) and captures its exit code, stdout and stderr. For
+// shell command lines (quoting, pipes, redirections) only; a test that starts a process and
+// talks to it, kills it or waits on it with a timeout uses pkm::process (libs/process).
 
 #include <sys/wait.h>
 
