@@ -23,7 +23,6 @@
 //                    [--ros2-names]       (ROS 2 topic and type names; $PKM_ROS2_NAMES=1 too)
 
 #include <sched.h>
-#include <sys/wait.h>
 #include <time.h>
 #include <unistd.h>
 
@@ -39,7 +38,9 @@
 #include <thread>
 #include <vector>
 
+#include "dds_commander.hpp"
 #include "pkm/dds/security.hpp"
+#include "pkm/process/process.hpp"
 #include "stack_harness.hpp"
 
 namespace {
@@ -103,12 +104,10 @@ Percentiles percentiles(std::vector<double> v) {
 }
 
 Percentiles pingPong(int domain, int count) {
-  const pid_t child = fork();
-  if (child == 0) {
-    execl("/proc/self/exe", "bench_stack", "--pong", std::to_string(domain).c_str(),
-          std::to_string(count + 200).c_str(), static_cast<char*>(nullptr));
-    _exit(127);
-  }
+  process::Options po;  // this executable as the pong side (output: the bench's own)
+  po.argv = {"/proc/self/exe", "--pong", std::to_string(domain), std::to_string(count + 200)};
+  po.output = process::Options::Output::kInherit;
+  process::Process pong_process(std::move(po));
   std::vector<double> rtt;
   {
     dds::Participant p(opts(domain, "bench-ping"));
@@ -134,8 +133,7 @@ Percentiles pingPong(int domain, int count) {
       std::this_thread::sleep_for(1ms);  // pace like the 1 kHz loop
     }
   }
-  int status = 0;
-  waitpid(child, &status, 0);
+  if (!pong_process.wait(150s)) pong_process.kill9();  // it gives up by itself after 120 s
   if (rtt.empty()) return {0, 0, 0, 0};
   return percentiles(rtt);
 }
@@ -220,6 +218,23 @@ struct LoopFigures {
   bool ok = false;
 };
 
+// Enable (once the supervisor and the gateway confirm it) and the demo circle for `duration`
+// (once the supervisor accepts it), through the operator / trajectory client of `pkm enable` and
+// `pkm circle` (pkm::stack_client); false, with the reason on stdout, otherwise.
+bool enableAndCircle(test::Stack& stack, double duration) {
+  try {
+    cli::Commander commander(stack.participant(), 10s);
+    commander.operate(msg::OPERATOR_ENABLE);
+    // id 0: a fresh one; 2 readers: the supervisor and the controller.
+    const cli::Verdict v = commander.submit(test::circle(0, 0.30, 0.0, 0.08, 1.0, duration), 2);
+    if (!v.accepted) std::printf("the demo circle was rejected: %s\n", v.reason.c_str());
+    return v.accepted;
+  } catch (const std::exception& e) {
+    std::printf("%s\n%s\n", e.what(), stack.logs().c_str());
+    return false;
+  }
+}
+
 // The stack in real-time mode for `seconds` of the demo circle. The latency percentiles are the
 // gateway's histogram since it started (a second or so of start-up included); late cycles are
 // counted over the measured window only.
@@ -234,8 +249,7 @@ LoopFigures runLoop(const std::string& config, double seconds, int rt_priority) 
     std::printf("stack did not come up\n%s\n", stack.logs().c_str());
     return f;
   }
-  stack.operatorCommand(msg::OPERATOR_ENABLE);
-  stack.trajectory->write(test::circle(1, 0.30, 0.0, 0.08, 1.0, seconds + 5));
+  if (!enableAndCircle(stack, seconds + 5)) return f;
   msg::DriveStatus first, last;
   stack.waitFor<msg::DriveStatus>(
       *stack.drive_status, [](const auto&) { return true; }, 10s, &first);
@@ -267,9 +281,7 @@ double runLockstep(const std::string& config, double seconds, int rt_priority) {
     stack.setCommonArgs({"--rt-priority", std::to_string(rt_priority)});
   }
   stack.startAll();
-  if (!stack.waitMode(msg::MODE_READY, 60s)) return 0.0;
-  stack.operatorCommand(msg::OPERATOR_ENABLE);
-  stack.trajectory->write(test::circle(1, 0.30, 0.0, 0.08, 1.0, 1e6));
+  if (!stack.waitMode(msg::MODE_READY, 60s) || !enableAndCircle(stack, 1e6)) return 0.0;
   msg::DriveStatus a, b;
   stack.waitFor<msg::DriveStatus>(
       *stack.drive_status, [](const auto&) { return true; }, 10s, &a);
