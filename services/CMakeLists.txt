@@ -8,6 +8,7 @@ add_subdirectory(estimator)
 add_subdirectory(controller)
 add_subdirectory(supervisor)
 add_subdirectory(stack_client)
+add_subdirectory(atlas_report)
 add_subdirectory(pkm)
 
 # What the main job (deploy/scripts/run-main.sh) runs: the services and the `pkm` command line,

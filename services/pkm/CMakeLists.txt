@@ -6,7 +6,7 @@ target_link_libraries(pkm_cli_common PUBLIC pkm::singularity pkm::kinematics pkm
 
 add_executable(pkm main.cpp cmd_ik.cpp cmd_fk.cpp cmd_atlas.cpp cmd_dynamics.cpp cmd_simulate.cpp
                    cmd_track.cpp)
-target_link_libraries(pkm PRIVATE pkm_cli_common pkm::plot pkm::sim pkm::dynamics pkm_warnings)
+target_link_libraries(pkm PRIVATE pkm_cli_common pkm::atlas_report pkm::plot pkm::sim pkm::dynamics pkm_warnings)
 target_link_libraries(pkm PRIVATE pkm::closed_loop pkm::control_config)
 
 # The stack's commands (topics, echo, status, operator, trajectories, launch) over pkm::dds.

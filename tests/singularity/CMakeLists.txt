@@ -19,3 +19,12 @@ target_compile_definitions(test_cli_atlas PRIVATE PKM_BINARY="$<TARGET_FILE:pkm>
     PKM_FOUR_CHAIN_CONFIG="${PROJECT_SOURCE_DIR}/deploy/config/four-chain.yaml")
 add_dependencies(test_cli_atlas pkm)
 gtest_discover_tests(test_cli_atlas PROPERTIES LABELS cli)
+
+# The atlas report as a library (services/atlas_report), without the command line.
+add_executable(test_atlas_report test_atlas_report.cpp)
+target_include_directories(test_atlas_report PRIVATE ${PROJECT_SOURCE_DIR}/tests/common)
+target_link_libraries(test_atlas_report PRIVATE pkm::atlas_report pkm::model GTest::gtest_main
+                                                pkm_warnings)
+target_compile_definitions(test_atlas_report PRIVATE
+                           PKM_RIG_CONFIG="${PROJECT_SOURCE_DIR}/deploy/config/hkust-rig.yaml")
+pkm_unit_test(test_atlas_report)
