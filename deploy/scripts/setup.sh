@@ -25,6 +25,7 @@ build_packages=(
   libfastrtps-dev libfastcdr-dev fastddsgen
   libssl-dev                # libs/dds checks the DDS Security files with OpenSSL's C API
   libmujoco-dev             # libs/sim's MuJoCo plant (C API, MuJoCo 2.2.2)
+  libcli11-dev              # the services' argument parser (CLI11, header-only)
 )
 
 # The tests, benchmarks and developer tools on top of the two lists above.

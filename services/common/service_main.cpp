@@ -11,9 +11,11 @@
 #include <ctime>
 #include <iostream>
 #include <limits>
+#include <map>
 #include <stdexcept>
 
 #include <spdlog/spdlog.h>
+#include <CLI/CLI.hpp>
 
 #include "pkm/model/config_loader.hpp"
 
@@ -38,54 +40,65 @@ void installSignalHandlers() {
   sigaction(SIGTERM, &sa, nullptr);
 }
 
+namespace {
+
+// An integer option in [lo, hi] as CLI11 checks it; otherwise "--opt: 'v' is not <what>".
+CLI::Validator integerIn(long long lo, long long hi, const std::string& what) {
+  return CLI::Validator(
+      [lo, hi, what](std::string& v) -> std::string {
+        char* end = nullptr;
+        const long long n = std::strtoll(v.c_str(), &end, 10);
+        if (v.empty() || *end != '\0' || n < lo || n > hi) return "'" + v + "' is not " + what;
+        return "";
+      },
+      "");
+}
+
+}  // namespace
+
 ServiceArgs parseServiceArgs(int argc, char** argv, const std::set<std::string>& extra_values) {
   ServiceArgs a;
-  for (int i = 1; i < argc; ++i) {
-    const std::string arg = argv[i];
-    auto value = [&]() -> std::string {
-      if (i + 1 >= argc) throw std::runtime_error("option " + arg + " needs a value");
-      return argv[++i];
-    };
-    // An integer in [lo, hi]; otherwise "--opt: 'v' is not <what>".
-    auto integer = [&](long long lo, long long hi, const char* what) -> long long {
-      const std::string v = value();
-      char* end = nullptr;
-      const long long n = std::strtoll(v.c_str(), &end, 10);
-      if (v.empty() || *end != '\0' || n < lo || n > hi) {
-        throw std::runtime_error(arg + ": '" + v + "' is not " + what);
-      }
-      return n;
-    };
-    if (arg == "--config") {
-      a.config = value();
-    } else if (arg == "--dds-profiles") {
-      a.dds_profiles = value();
-    } else if (arg == "--dds-participant") {
-      a.dds_participant = value();
-    } else if (arg == "--domain") {
-      a.domain = static_cast<int>(integer(0, 232, "a domain id 0..232"));
-    } else if (arg == "--discovery-server") {
-      a.discovery_servers = value();
-      dds::parseDiscoveryServers(a.discovery_servers, arg);  // throws on a malformed list
-    } else if (arg == "--security") {
-      a.security = value();
-    } else if (arg == "--identity") {
-      a.identity = value();
-    } else if (arg == "--lockstep") {
-      a.lockstep = true;
-    } else if (arg == "--dds-statistics") {
-      a.dds_statistics = true;
-    } else if (arg == "--ros2-names") {
-      a.ros2_names = true;
-    } else if (arg == "--cycles") {
-      a.cycles = integer(0, std::numeric_limits<long long>::max(), "a non-negative integer");
-    } else if (arg == "--rt-priority") {
-      a.rt_priority = static_cast<int>(integer(0, 99, "a priority 0..99"));
-    } else if (arg.rfind("--", 0) == 0 && extra_values.contains(arg.substr(2))) {
-      a.extra[arg.substr(2)] = value();
-    } else {
-      throw std::runtime_error("unknown argument '" + arg + "'");
-    }
+  // One CLI11 parser for every service (help is runService's, so no help flag here). Its
+  // errors are re-worded to the services' one-line forms (services/README.md, test_usage).
+  CLI::App app;
+  app.set_help_flag();
+  app.allow_extras();
+  app.option_defaults()->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);  // the last wins
+  app.add_option("--config", a.config);
+  app.add_option("--dds-profiles", a.dds_profiles);
+  app.add_option("--dds-participant", a.dds_participant);
+  app.add_option("--domain", a.domain)->check(integerIn(0, 232, "a domain id 0..232"));
+  app.add_option("--discovery-server", a.discovery_servers);
+  app.add_option("--security", a.security);
+  app.add_option("--identity", a.identity);
+  app.add_flag("--lockstep", a.lockstep);
+  app.add_flag("--dds-statistics", a.dds_statistics);
+  app.add_flag("--ros2-names", a.ros2_names);
+  app.add_option("--cycles", a.cycles)
+      ->check(integerIn(0, std::numeric_limits<long long>::max(), "a non-negative integer"));
+  app.add_option("--rt-priority", a.rt_priority)->check(integerIn(0, 99, "a priority 0..99"));
+  std::map<std::string, std::string> extra;
+  std::map<std::string, CLI::Option*> extra_options;
+  for (const std::string& name : extra_values) {
+    extra_options[name] = app.add_option("--" + name, extra[name]);
+  }
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ArgumentMismatch& e) {
+    // "--domain: 1 required INT missing": the option given last without its value.
+    const std::string what = e.what();
+    throw std::runtime_error("option " + what.substr(0, what.find(':')) + " needs a value");
+  } catch (const CLI::ParseError& e) {
+    throw std::runtime_error(e.what());  // "--domain: '999' is not a domain id 0..232"
+  }
+  if (!app.remaining().empty()) {
+    throw std::runtime_error("unknown argument '" + app.remaining().front() + "'");
+  }
+  for (const auto& [name, option] : extra_options) {
+    if (option->count() > 0) a.extra[name] = extra[name];
+  }
+  if (!a.discovery_servers.empty()) {
+    dds::parseDiscoveryServers(a.discovery_servers, "--discovery-server");  // throws if malformed
   }
   if (a.config.empty()) throw std::runtime_error("missing required option --config FILE");
   return a;

@@ -79,6 +79,20 @@ TEST(ServiceArgs, RejectsBadValuesWithTheOptionName) {
             std::string::npos);
   EXPECT_NE(parseError({"--config", "x", "--domain", "233"}).find("--domain"), std::string::npos);
   EXPECT_NE(parseError({"--config", "x", "--bogus"}).find("--bogus"), std::string::npos);
+  EXPECT_EQ(parseError({"--config", "x", "stray"}), "unknown argument 'stray'");
+  EXPECT_EQ(parseError({"--config", "x", "--domain", "abc"}),
+            "--domain: 'abc' is not a domain id 0..232");
+  EXPECT_EQ(parseError({"--config", "x", "--domain"}), "option --domain needs a value");
+  EXPECT_EQ(parseError({"--domain", "3"}), "missing required option --config FILE");
+}
+
+TEST(ServiceArgs, TheLastOfARepeatedOptionWinsAndExtrasAreOnlyThoseGiven) {
+  const ServiceArgs a = parse({"--config", "a", "--cycles", "5", "--config", "b", "--cycles", "6"},
+                              {"mode", "transport"});
+  EXPECT_EQ(a.config, "b");
+  EXPECT_EQ(a.cycles, 6);
+  EXPECT_EQ(a.extra.count("mode"), 0u) << "an extra option not given is absent, not empty";
+  EXPECT_EQ(parse({"--config", "a", "--mode", "pd"}, {"mode"}).extra.at("mode"), "pd");
 }
 
 TEST(ServiceArgs, DiscoveryServerGoesToTheParticipantAsAClient) {
