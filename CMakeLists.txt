@@ -34,6 +34,7 @@ endif()
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(yaml-cpp REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
+find_package(CLI11 REQUIRED)  # Debian libcli11-dev: the argument parser of pkm and the services
 find_package(fastrtps REQUIRED)
 find_package(fastcdr REQUIRED)
 find_package(PkgConfig REQUIRED)

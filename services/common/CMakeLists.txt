@@ -1,7 +1,6 @@
 # What every service shares: arguments, signals, start-up errors, logging outside the loop.
 find_package(spdlog REQUIRED)
 find_package(Threads REQUIRED)
-find_package(CLI11 REQUIRED)  # Debian libcli11-dev: the services' one argument parser
 
 add_library(pkm_service STATIC service_main.cpp event_log.cpp gateway_safety.cpp)
 add_library(pkm::service ALIAS pkm_service)

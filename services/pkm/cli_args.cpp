@@ -3,33 +3,49 @@
 #include <cmath>
 #include <cstdlib>
 
+#include <CLI/CLI.hpp>
+
 namespace pkm::cli {
 
 Args::Args(const std::vector<std::string>& argv, const std::set<std::string>& flags,
            const std::set<std::string>& values) {
-  for (std::size_t i = 0; i < argv.size(); ++i) {
-    const std::string& a = argv[i];
+  // One CLI11 parser (as the services'), its errors re-worded to the command line's one-line
+  // forms (tests/cli pin them): the last of a repeated option wins, --key=value as --key value.
+  CLI::App app;
+  app.set_help_flag();  // the command's help is main.cpp's
+  app.allow_extras();
+  app.option_defaults()->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);
+  std::map<std::string, CLI::Option*> flag_options, value_options;
+  std::map<std::string, std::string> given;
+  for (const std::string& key : flags) {
+    flag_options[key] = app.add_flag("--" + key)->disable_flag_override();
+  }
+  for (const std::string& key : values) {
+    value_options[key] = app.add_option("--" + key, given[key])->allow_extra_args(false);
+  }
+  std::vector<std::string> args(argv.rbegin(), argv.rend());  // CLI11 takes them reversed
+  try {
+    app.parse(args);
+  } catch (const CLI::ArgumentMismatch& e) {
+    // "--key: 1 required TEXT missing", or "--flag was given a disallowed flag override".
+    const std::string what = e.what();
+    const std::string name = what.substr(0, what.find_first_of(": "));
+    const std::string key = name.rfind("--", 0) == 0 ? name.substr(2) : name;
+    throw UsageError(flags.contains(key) ? "option --" + key + " takes no value"
+                                         : "option --" + key + " needs a value");
+  } catch (const CLI::ParseError& e) {
+    throw UsageError(e.what());
+  }
+  if (!app.remaining().empty()) {
+    const std::string a = app.remaining().front();
     if (a.size() < 3 || a.rfind("--", 0) != 0) throw UsageError("unexpected argument '" + a + "'");
-    std::string key = a.substr(2);
-    std::string value;
-    bool inline_value = false;
-    if (const auto eq = key.find('='); eq != std::string::npos) {
-      value = key.substr(eq + 1);
-      key = key.substr(0, eq);
-      inline_value = true;
-    }
-    if (flags.contains(key)) {
-      if (inline_value) throw UsageError("option --" + key + " takes no value");
-      flags_.insert(key);
-    } else if (values.contains(key)) {
-      if (!inline_value) {
-        if (i + 1 >= argv.size()) throw UsageError("option --" + key + " needs a value");
-        value = argv[++i];
-      }
-      values_[key] = value;
-    } else {
-      throw UsageError("unknown option --" + key);
-    }
+    throw UsageError("unknown option " + a.substr(0, a.find('=')));
+  }
+  for (const auto& [key, option] : flag_options) {
+    if (option->count() > 0) flags_.insert(key);
+  }
+  for (const auto& [key, option] : value_options) {
+    if (option->count() > 0) values_[key] = given[key];
   }
 }
 

@@ -1,5 +1,6 @@
 #pragma once
-// Minimal option parsing for the pkm subcommands: --key value, --flag, nothing positional.
+// Option parsing for the pkm subcommands (CLI11, as the services'): --key value, --key=value,
+// --flag, nothing positional; the last of a repeated option wins.
 
 #include <map>
 #include <set>

@@ -39,3 +39,8 @@ if(PKM_BUILD_BENCH)  # bench/ is added after tests/: its targets are known at ge
 endif()
 add_dependencies(test_usage pkm ${pkm_usage_binaries})
 gtest_discover_tests(test_usage PROPERTIES LABELS cli)
+
+# pkm's option parser (cli_args, on CLI11), in-process.
+add_executable(test_cli_args test_cli_args.cpp)
+target_link_libraries(test_cli_args PRIVATE pkm_cli_common GTest::gtest_main pkm_warnings)
+pkm_unit_test(test_cli_args)
