@@ -263,6 +263,23 @@ void drawSpecialPoints(plot::Axes& ax, const std::vector<sing::SpecialPoint>& pt
 }
 
 // Panel: the two-actuator singular loci in the workspace (the reference picture's first panel).
+// One actuation singular curve (x, y its points in the panel's coordinates) in its working
+// mode's colour, solid for a fold, dotted for an unstable curve; the legend names each mode's
+// first fold and first unstable curve (`labelled` holds those already named).
+void modeCurve(plot::Axes& ax, const kin::Geometry& g, const sing::SingularCurve& curve,
+               const std::vector<double>& x, const std::vector<double>& y,
+               std::set<std::pair<int, int>>& labelled, double fold_width, double unstable_width) {
+  const int mode = modeIndex(g, curve.branch);
+  const bool stable = curve.type == sing::SingularType::kFold;
+  std::string label;
+  if (labelled.insert({mode, stable ? 1 : 0}).second) {
+    label = modeLabel(g, curve.branch) + (stable ? " fold" : " unstable");
+  }
+  ax.line(x, y,
+          {plot::categorical(mode), stable ? fold_width : unstable_width,
+           stable ? plot::Dash::kSolid : plot::Dash::kDotted, label});
+}
+
 void lociPanel(plot::Axes& ax, const Analysis& a) {
   const auto& g = a.g;
   const View v = workspaceView(g, a.atlas.grid);
@@ -296,15 +313,7 @@ void lociPanel(plot::Axes& ax, const Analysis& a) {
       x.push_back(p.X.x());
       y.push_back(p.X.y());
     }
-    const int mode = modeIndex(g, curve.branch);
-    const bool stable = curve.type == sing::SingularType::kFold;
-    std::string label;
-    if (labelled.insert({mode, stable ? 1 : 0}).second) {
-      label = modeLabel(g, curve.branch) + (stable ? " fold" : " unstable");
-    }
-    ax.line(x, y,
-            {plot::categorical(mode), stable ? 2.0 : 1.8,
-             stable ? plot::Dash::kSolid : plot::Dash::kDotted, label});
+    modeCurve(ax, g, curve, x, y, labelled, 2.0, 1.8);
   }
   drawBases(ax, g, true);
   drawSpecialPoints(
@@ -385,15 +394,7 @@ void projectionPanel(plot::Axes& ax, const Analysis& a, int jx, int jy, bool leg
       passive_labelled = true;
       continue;
     }
-    const int mode = modeIndex(g, curve.branch);
-    const bool stable = curve.type == sing::SingularType::kFold;
-    std::string label;
-    if (labelled.insert({mode, stable ? 1 : 0}).second) {
-      label = modeLabel(g, curve.branch) + (stable ? " fold" : " unstable");
-    }
-    ax.line(x, y,
-            {plot::categorical(mode), stable ? 1.8 : 1.5,
-             stable ? plot::Dash::kSolid : plot::Dash::kDotted, label});
+    modeCurve(ax, g, curve, x, y, labelled, 1.8, 1.5);
   }
   drawSpecialPoints(
       ax, a.atlas.special_points,

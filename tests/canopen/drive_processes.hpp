@@ -18,6 +18,7 @@
 
 #include "control_socket.hpp"
 #include "pkm/process/process.hpp"
+#include "proc_children.hpp"
 #include "stack_harness.hpp"
 
 namespace pkm::test {
@@ -119,24 +120,11 @@ class CommandLoop {
 
 /// The pid of this process's child running `binary` (-1 if none).
 inline pid_t childRunning(const std::string& binary) {
-  namespace fs = std::filesystem;
-  std::error_code ec;
-  for (const auto& e : fs::directory_iterator("/proc", ec)) {
-    const std::string name = e.path().filename().string();
-    if (name.empty() || name.find_first_not_of("0123456789") != std::string::npos) continue;
-    std::ifstream stat(e.path() / "stat");
-    std::string line;
-    std::getline(stat, line);
-    const auto close = line.rfind(')');
-    if (close == std::string::npos) continue;
-    char state = 0;
-    int ppid = 0;
-    if (std::sscanf(line.c_str() + close + 1, " %c %d", &state, &ppid) != 2 || ppid != getpid())
-      continue;
-    std::ifstream cmd(e.path() / "cmdline");
+  for (const auto& [pid, state] : childrenOf(getpid())) {
+    std::ifstream cmd("/proc/" + std::to_string(pid) + "/cmdline");
     std::string argv0;
     std::getline(cmd, argv0, '\0');
-    if (argv0 == binary) return static_cast<pid_t>(std::stoi(name));
+    if (argv0 == binary) return pid;
   }
   return -1;
 }

@@ -1,3 +1,4 @@
 add_executable(test_process test_process.cpp)
+target_include_directories(test_process PRIVATE ${PROJECT_SOURCE_DIR}/tests/common)
 target_link_libraries(test_process PRIVATE pkm::process GTest::gtest_main pkm_warnings)
 pkm_unit_test(test_process)

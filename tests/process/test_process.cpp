@@ -19,6 +19,8 @@
 #include <sstream>
 #include <string>
 
+#include "proc_children.hpp"
+
 #include "pkm/process/child_set.hpp"
 
 namespace pkm::process {
@@ -35,23 +37,7 @@ Options shell(const std::string& script) {
 // The children of this process per /proc (pid -> state letter), read independently of the
 // library.
 std::map<pid_t, char> procChildren() {
-  std::map<pid_t, char> out;
-  std::error_code ec;
-  for (const auto& e : std::filesystem::directory_iterator("/proc", ec)) {
-    const std::string name = e.path().filename().string();
-    if (name.find_first_not_of("0123456789") != std::string::npos) continue;
-    std::ifstream stat(e.path() / "stat");
-    std::string line;
-    std::getline(stat, line);
-    const auto close = line.rfind(')');
-    if (close == std::string::npos) continue;
-    char state = 0;
-    int ppid = 0;
-    if (std::sscanf(line.c_str() + close + 1, " %c %d", &state, &ppid) == 2 && ppid == getpid()) {
-      out[static_cast<pid_t>(std::stoi(name))] = state;
-    }
-  }
-  return out;
+  return test::childrenOf(getpid());
 }
 
 // Reaped: waitpid knows no such child of ours, and /proc has no entry for it.
