@@ -21,7 +21,7 @@ target_compile_definitions(bench_control PRIVATE
 add_executable(bench_stack bench_stack.cpp)
 target_include_directories(bench_stack PRIVATE ${PROJECT_SOURCE_DIR}/tests/stack
                                                ${PROJECT_SOURCE_DIR}/tests/common)
-target_link_libraries(bench_stack PRIVATE pkm::dds pkm::process pkm::stack_client pkm_warnings)
+target_link_libraries(bench_stack PRIVATE pkm::cmdline pkm::dds pkm::process pkm::stack_client pkm_warnings)
 target_compile_definitions(bench_stack PRIVATE
     PKM_RIG_CONFIG="${PROJECT_SOURCE_DIR}/deploy/config/hkust-rig.yaml"
     PKM_PROFILES="${PROJECT_SOURCE_DIR}/deploy/dds/pkm-profiles.xml"

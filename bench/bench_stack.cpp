@@ -8,19 +8,8 @@
 // and, beside 1-2, how late this machine wakes an absolute-deadline sleep at the period (the floor
 // of the late-cycle rate: a gateway that wakes 500 us late leaves the loop 500 us). Each runs
 // twice: with normal scheduling, and with the cyclic processes at SCHED_FIFO (the rig's
-// configuration, `--rt-priority`; the ping-pong then runs at the same priority). Usage: bench_stack
-// [--seconds S] [--pings N] [--rt-priority P] [--only loop|lockstep]
-//                    [--period S]   (the stack's control period, gateway and controller,
-//                    in s: 0.0005 for 2 kHz; the platform floor is then measured at it)
-//                    [--dds-participant PROFILE]   (every part; $PKM_DDS_PARTICIPANT too)
-//                    [--discovery-server IP:PORT[;IP:PORT]]   (every participant of every
-//                    part discovers through that running `fastdds discovery`;
-//                    $PKM_DISCOVERY_SERVER too)
-//                    [--security DIR]   (DDS Security for the stack parts: every service
-//                    with its own identity, the harness as operator; $PKM_SECURITY too)
-//                    [--dds-statistics]   (Fast DDS statistics writers in every service and
-//                    the harness; $PKM_DDS_STATISTICS=1 too)
-//                    [--ros2-names]       (ROS 2 topic and type names; $PKM_ROS2_NAMES=1 too)
+// configuration, `--rt-priority`; the ping-pong then runs at the same priority). Options:
+// bench_stack --help (generated from Options::declare below).
 
 #include <sched.h>
 #include <time.h>
@@ -39,6 +28,7 @@
 #include <vector>
 
 #include "dds_commander.hpp"
+#include "pkm/cmdline/cmdline.hpp"
 #include "pkm/dds/security.hpp"
 #include "pkm/process/process.hpp"
 #include "stack_harness.hpp"
@@ -295,47 +285,8 @@ double runLockstep(const std::string& config, double seconds, int rt_priority) {
   return static_cast<double>(b.cycles() - a.cycles()) / dt;
 }
 
-constexpr const char* kUsage =
-    "usage: bench_stack [--seconds S] [--pings N] [--rt-priority P] [--only loop|lockstep]\n"
-    "                   [--period S]\n"
-    "                   [--dds-participant PROFILE] [--discovery-server IP:PORT[;IP:PORT]]\n"
-    "                   [--security DIR]\n"
-    "                   [--dds-statistics] [--ros2-names]\n"
-    "Whole-stack benchmarks (starts the real service processes; about three minutes with the\n"
-    "defaults): raw Fast DDS ping-pong, the stack's loop latency at its period (1 kHz unless\n"
-    "--period) in real-time mode, the machine's wake-up lateness at that period, each with\n"
-    "normal scheduling and with SCHED_FIFO; then lock-step throughput.\n\n"
-    "  --seconds S            of the demo circle per loop-latency run (default 60)\n"
-    "  --pings N              round trips per ping-pong run (default 5000)\n"
-    "  --rt-priority P        SCHED_FIFO priority of the second runs, 1..99 (default 80)\n"
-    "  --only loop|lockstep   one part only\n"
-    "  --period S             the stack's control period in s, gateway and controller\n"
-    "                         (default the rig configuration's, 0.001: 1 kHz; 0.0005: 2 kHz)\n"
-    "  --dds-participant P    participant profile for every part (default\n"
-    "                         $PKM_DDS_PARTICIPANT)\n"
-    "  --discovery-server L   IP:PORT[;IP:PORT]: every part discovers through that running\n"
-    "                         Fast DDS Discovery Server (default $PKM_DISCOVERY_SERVER)\n"
-    "  --security DIR         DDS Security (deploy/security/make-pki.sh) for the stack parts:\n"
-    "                         the services with their own identities, the harness as\n"
-    "                         operator (default $PKM_SECURITY). The raw ping-pong is skipped:\n"
-    "                         no identity may both read joint_state and write drive_command\n"
-    "  --dds-statistics       Fast DDS statistics writers in every participant (default\n"
-    "                         $PKM_DDS_STATISTICS=1)\n"
-    "  --ros2-names           ROS 2 topic and type names, rt/pkm/... (default\n"
-    "                         $PKM_ROS2_NAMES=1)\n"
-    "  -h, --help             this help\n";
-
-// A usage error: one line on stderr, exit code 2.
-int usageError(const std::string& what) {
-  std::fprintf(stderr, "bench_stack: %s (see bench_stack --help)\n", what.c_str());
-  return 2;
-}
-
-}  // namespace
-
-int main(int argc, char** argv) {
-  if (argc >= 4 && std::strcmp(argv[1], "--pong") == 0)
-    return pong(std::atoi(argv[2]), std::atoi(argv[3]));
+// bench_stack's options and their generated help (pkm::cmdline, as pkm and the services).
+struct Options {
   double seconds = 60.0;
   double period = 0.0;  // 0: the rig configuration's
   int pings = 5000;
@@ -344,55 +295,78 @@ int main(int argc, char** argv) {
   std::string profile;
   std::string servers;
   std::string security;
-  for (int i = 1; i < argc; ++i) {
-    const std::string arg = argv[i];
-    if (arg == "--help" || arg == "-h") {
-      std::fputs(kUsage, stdout);
-      return 0;
-    }
+  bool statistics = false;
+  bool ros2_names = false;
+
+  void declare(CLI::App& app) {
+    namespace cmdline = pkm::cmdline;
+    cmdline::setUp(
+        app, "bench_stack", "",
+        "Whole-stack benchmarks (starts the real service processes; about three minutes with the\n"
+        "defaults): raw Fast DDS ping-pong, the stack's loop latency at its period (1 kHz unless\n"
+        "--period) in real-time mode, the machine's wake-up lateness at that period, each with\n"
+        "normal scheduling and with SCHED_FIFO; then lock-step throughput.\n");
+    cmdline::value(app, "seconds", seconds, "S", "of the demo circle per loop-latency run")
+        ->default_str("60")
+        ->check(cmdline::numberIn(1e-9, 1e9, "a positive number"));
+    cmdline::value(app, "pings", pings, "N", "round trips per ping-pong run")
+        ->default_str("5000")
+        ->check(cmdline::integerIn(1, 100000000, "an integer 1..100000000"));
+    cmdline::value(app, "rt-priority", rt, "P", "SCHED_FIFO priority of the second runs, 1..99")
+        ->default_str("80")
+        ->check(cmdline::integerIn(1, 99, "an integer 1..99"));
+    cmdline::value(app, "only", only, "loop|lockstep", "one part only")
+        ->check(cmdline::oneOf({"loop", "lockstep"}, "loop or lockstep"));
+    cmdline::value(app, "period", period, "S",
+                   "the stack's control period in s, gateway and controller (0.0005: 2 kHz)")
+        ->default_str("the rig configuration's, 0.001: 1 kHz")
+        ->check(cmdline::numberIn(1e-4, 0.1, "a period 0.0001..0.1 s"));
+    cmdline::value(app, "dds-participant", profile, "PROFILE", "participant profile for every part")
+        ->envname("PKM_DDS_PARTICIPANT");
+    cmdline::value(app, "discovery-server", servers, "IP:PORT[;IP:PORT]",
+                   "every part discovers through that running Fast DDS Discovery Server")
+        ->envname("PKM_DISCOVERY_SERVER");
+    cmdline::value(app, "security", security, "DIR",
+                   "DDS Security (deploy/security/make-pki.sh) for the stack parts: the services "
+                   "with their own identities, the harness as operator. The raw ping-pong is "
+                   "skipped: no identity may both read joint_state and write drive_command")
+        ->envname("PKM_SECURITY");
+    cmdline::flag(app, "dds-statistics", statistics,
+                  "Fast DDS statistics writers in every participant (also $PKM_DDS_STATISTICS=1)");
+    cmdline::flag(app, "ros2-names", ros2_names,
+                  "ROS 2 topic and type names, rt/pkm/... (also $PKM_ROS2_NAMES=1)");
   }
-  for (int i = 1; i < argc; ++i) {
-    const std::string arg = argv[i];
-    // Switches: the harness and every service it starts read them from the environment.
-    if (arg == "--dds-statistics" || arg == "--ros2-names") {
-      setenv(arg == "--dds-statistics" ? "PKM_DDS_STATISTICS" : "PKM_ROS2_NAMES", "1", 1);
-      continue;
-    }
-    const bool known = arg == "--seconds" || arg == "--period" || arg == "--pings" ||
-                       arg == "--rt-priority" || arg == "--only" || arg == "--dds-participant" ||
-                       arg == "--discovery-server" || arg == "--security";
-    if (!known) return usageError("unknown option '" + arg + "'");
-    if (i + 1 >= argc) return usageError("option " + arg + " needs a value");
-    const std::string v = argv[++i];
-    char* end = nullptr;
-    if (arg == "--seconds") {
-      seconds = std::strtod(v.c_str(), &end);
-      if (v.empty() || *end != '\0' || !(seconds > 0.0))
-        return usageError("--seconds: '" + v + "' is not a positive number");
-    } else if (arg == "--period") {
-      period = std::strtod(v.c_str(), &end);
-      if (v.empty() || *end != '\0' || !(period >= 1e-4 && period <= 0.1))
-        return usageError("--period: '" + v + "' is not a period 0.0001..0.1 s");
-    } else if (arg == "--pings" || arg == "--rt-priority") {
-      const long n = std::strtol(v.c_str(), &end, 10);
-      const long lo = 1;
-      const long hi = arg == "--pings" ? 100000000L : 99;
-      if (v.empty() || *end != '\0' || n < lo || n > hi)
-        return usageError(arg + ": '" + v + "' is not an integer " + std::to_string(lo) + ".." +
-                          std::to_string(hi));
-      (arg == "--pings" ? pings : rt) = static_cast<int>(n);
-    } else if (arg == "--only") {
-      if (v != "loop" && v != "lockstep")
-        return usageError("--only: '" + v + "' is not loop or lockstep");
-      only = v;
-    } else if (arg == "--discovery-server") {
-      servers = v;
-    } else if (arg == "--security") {
-      security = v;
-    } else {
-      profile = v;
-    }
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc >= 4 && std::strcmp(argv[1], "--pong") == 0)
+    return pong(std::atoi(argv[2]), std::atoi(argv[3]));
+  Options o;
+  CLI::App app;
+  o.declare(app);
+  if (pkm::cmdline::helpWanted(std::vector<std::string>(argv + 1, argv + argc))) {
+    std::fputs(pkm::cmdline::help(app).c_str(), stdout);
+    return 0;
   }
+  try {
+    pkm::cmdline::parse(app, argc, argv);
+  } catch (const pkm::cmdline::UsageError& e) {
+    std::fprintf(stderr, "bench_stack: %s (see bench_stack --help)\n", e.what());
+    return 2;
+  }
+  // Switches: the harness and every service it starts read them from the environment.
+  if (o.statistics) setenv("PKM_DDS_STATISTICS", "1", 1);
+  if (o.ros2_names) setenv("PKM_ROS2_NAMES", "1", 1);
+  const double seconds = o.seconds;
+  const double period = o.period;
+  const int pings = o.pings;
+  const int rt = o.rt;
+  const std::string& only = o.only;
+  const std::string& profile = o.profile;
+  const std::string& servers = o.servers;
+  const std::string& security = o.security;
   const int base = 150 + static_cast<int>(getpid() % 40);
   bool all_met = true;
   const std::string config = period > 0.0 ? configWithPeriod(period) : PKM_RIG_CONFIG;

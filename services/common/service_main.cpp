@@ -17,6 +17,8 @@
 #include <spdlog/spdlog.h>
 #include <CLI/CLI.hpp>
 
+#include "pkm/cmdline/cmdline.hpp"
+
 #include "pkm/model/config_loader.hpp"
 
 namespace pkm::svc {
@@ -40,68 +42,113 @@ void installSignalHandlers() {
   sigaction(SIGTERM, &sa, nullptr);
 }
 
-namespace {
-
-// An integer option in [lo, hi] as CLI11 checks it; otherwise "--opt: 'v' is not <what>".
-CLI::Validator integerIn(long long lo, long long hi, const std::string& what) {
+CLI::Validator discoveryServerList() {
   return CLI::Validator(
-      [lo, hi, what](std::string& v) -> std::string {
-        char* end = nullptr;
-        const long long n = std::strtoll(v.c_str(), &end, 10);
-        if (v.empty() || *end != '\0' || n < lo || n > hi) return "'" + v + "' is not " + what;
+      [](std::string& v) -> std::string {
+        try {
+          dds::parseDiscoveryServers(v, "");
+        } catch (const dds::DdsError& e) {
+          const std::string what = e.what();  // ": 'v' is not ..."
+          return what.rfind(": ", 0) == 0 ? what.substr(2) : what;
+        }
         return "";
       },
       "");
 }
 
+namespace {
+
+// One service's command line: the common options bound to a ServiceArgs, the node's own ones
+// to `extra`; its help generated from the same declarations.
+struct ServiceParser {
+  CLI::App app;
+  ServiceArgs args;
+  std::map<std::string, std::string> extra;
+  std::map<std::string, CLI::Option*> extra_options;
+
+  ServiceParser(const char* name, const ServiceHelp& help) {
+    cmdline::setUp(app, name, help.summary, "",
+                   *help.usage != '\0' ? help.usage : "--config FILE [options]");
+    for (const ServiceOption& o : help.options) {
+      extra_options[o.name] = cmdline::value(app, o.name, extra[o.name], o.value_name, o.help);
+    }
+    const std::string common = "common options (services/README.md)";
+    using cmdline::value;
+    ServiceArgs& a = args;
+    value(app, "config", a.config, "FILE",
+          "mechanism YAML (deploy/config/hkust-rig.yaml) with the nodes' optional sections")
+        ->required()
+        ->group(common);
+    value(app, "dds-profiles", a.dds_profiles, "FILE", "Fast DDS XML profiles")
+        ->envname("PKM_DDS_PROFILES")
+        ->default_str("deploy/dds/pkm-profiles.xml")
+        ->group(common);
+    value(app, "dds-participant", a.dds_participant, "P", "participant profile")
+        ->envname("PKM_DDS_PARTICIPANT")
+        ->default_str("pkm_participant")
+        ->group(common);
+    value(app, "domain", a.domain, "N", "DDS domain id 0..232")
+        ->envname("PKM_DDS_DOMAIN")
+        ->default_str("0")
+        ->check(cmdline::integerIn(0, 232, "a domain id 0..232"))
+        ->group(common);
+    value(app, "security", a.security, "DIR",
+          "DDS Security from a deploy/security/make-pki.sh directory (none: unsecured, said at "
+          "start-up)")
+        ->envname("PKM_SECURITY")
+        ->group(common);
+    value(app, "identity", a.identity, "NAME", "the identity in it")
+        ->envname("PKM_IDENTITY")
+        ->default_str("the role")
+        ->group(common);
+    value(app, "discovery-server", a.discovery_servers, "IP:PORT[;IP:PORT]",
+          "Fast DDS Discovery Server(s) instead of multicast")
+        ->envname("PKM_DISCOVERY_SERVER")
+        ->default_str("$ROS_DISCOVERY_SERVER")
+        ->check(discoveryServerList())
+        ->group(common);
+    app.add_flag("--dds-statistics", a.dds_statistics,
+                 "Fast DDS statistics writers (also $PKM_DDS_STATISTICS=1)")
+        ->disable_flag_override()
+        ->group(common);
+    app.add_flag("--ros2-names", a.ros2_names,
+                 "ROS 2 names: topics rt/pkm/..., types pkm::msg::dds_::X_ (also "
+                 "$PKM_ROS2_NAMES=1)")
+        ->disable_flag_override()
+        ->group(common);
+    app.add_flag("--lockstep", a.lockstep, "lock-step simulation profiles for the cyclic topics")
+        ->disable_flag_override()
+        ->group(common);
+    value(app, "cycles", a.cycles, "N", "(sim gateway) stop after N cycles (0: until signalled)")
+        ->check(
+            cmdline::integerIn(0, std::numeric_limits<long long>::max(), "a non-negative integer"))
+        ->group(common);
+    value(app, "rt-priority", a.rt_priority, "N",
+          "SCHED_FIFO priority 1..99 with memory locked (0: normal)")
+        ->check(cmdline::integerIn(0, 99, "a priority 0..99"))
+        ->group(common);
+  }
+
+  ServiceArgs parse(int argc, char** argv) {
+    cmdline::parse(app, argc, argv);
+    for (const auto& [key, option] : extra_options) {
+      if (option->count() > 0) args.extra[key] = extra[key];
+    }
+    return args;
+  }
+};
+
+ServiceHelp helpWithOptions(const std::set<std::string>& extra_values) {
+  ServiceHelp help;
+  for (const std::string& name : extra_values) help.options.push_back({name.c_str(), "VALUE", ""});
+  return help;
+}
+
 }  // namespace
 
 ServiceArgs parseServiceArgs(int argc, char** argv, const std::set<std::string>& extra_values) {
-  ServiceArgs a;
-  // One CLI11 parser for every service (help is runService's, so no help flag here). Its
-  // errors are re-worded to the services' one-line forms (services/README.md, test_usage).
-  CLI::App app;
-  app.set_help_flag();
-  app.allow_extras();
-  app.option_defaults()->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);  // the last wins
-  app.add_option("--config", a.config);
-  app.add_option("--dds-profiles", a.dds_profiles);
-  app.add_option("--dds-participant", a.dds_participant);
-  app.add_option("--domain", a.domain)->check(integerIn(0, 232, "a domain id 0..232"));
-  app.add_option("--discovery-server", a.discovery_servers);
-  app.add_option("--security", a.security);
-  app.add_option("--identity", a.identity);
-  app.add_flag("--lockstep", a.lockstep);
-  app.add_flag("--dds-statistics", a.dds_statistics);
-  app.add_flag("--ros2-names", a.ros2_names);
-  app.add_option("--cycles", a.cycles)
-      ->check(integerIn(0, std::numeric_limits<long long>::max(), "a non-negative integer"));
-  app.add_option("--rt-priority", a.rt_priority)->check(integerIn(0, 99, "a priority 0..99"));
-  std::map<std::string, std::string> extra;
-  std::map<std::string, CLI::Option*> extra_options;
-  for (const std::string& name : extra_values) {
-    extra_options[name] = app.add_option("--" + name, extra[name]);
-  }
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ArgumentMismatch& e) {
-    // "--domain: 1 required INT missing": the option given last without its value.
-    const std::string what = e.what();
-    throw std::runtime_error("option " + what.substr(0, what.find(':')) + " needs a value");
-  } catch (const CLI::ParseError& e) {
-    throw std::runtime_error(e.what());  // "--domain: '999' is not a domain id 0..232"
-  }
-  if (!app.remaining().empty()) {
-    throw std::runtime_error("unknown argument '" + app.remaining().front() + "'");
-  }
-  for (const auto& [name, option] : extra_options) {
-    if (option->count() > 0) a.extra[name] = extra[name];
-  }
-  if (!a.discovery_servers.empty()) {
-    dds::parseDiscoveryServers(a.discovery_servers, "--discovery-server");  // throws if malformed
-  }
-  if (a.config.empty()) throw std::runtime_error("missing required option --config FILE");
-  return a;
+  ServiceParser parser("service", helpWithOptions(extra_values));
+  return parser.parse(argc, argv);
 }
 
 std::string cyclicProfile(const std::string& topic, const std::string& role, bool lockstep) {
@@ -165,53 +212,20 @@ RealtimeResult applyRealtime(int priority) {
 }
 
 std::string serviceUsage(const char* name, const ServiceHelp& help) {
-  std::string s = std::string("usage: ") + name + " " +
-                  (*help.usage != '\0' ? help.usage : "--config FILE [options]") + "\n";
-  if (*help.summary != '\0') s += std::string(help.summary) + "\n";
-  s += "\noptions (services/README.md):\n"
-       "  --config FILE          mechanism YAML (deploy/config/hkust-rig.yaml) with the nodes'\n"
-       "                         optional sections (required)\n"
-       "  --dds-profiles FILE    Fast DDS XML profiles (default $PKM_DDS_PROFILES, else\n"
-       "                         deploy/dds/pkm-profiles.xml)\n"
-       "  --dds-participant P    participant profile (default $PKM_DDS_PARTICIPANT, else\n"
-       "                         pkm_participant)\n"
-       "  --domain N             DDS domain id 0..232 (default $PKM_DDS_DOMAIN, else 0)\n"
-       "  --security DIR         DDS Security from a deploy/security/make-pki.sh directory\n"
-       "                         (default $PKM_SECURITY; none: unsecured, said at start-up)\n"
-       "  --identity NAME        the identity in it (default $PKM_IDENTITY, else the role)\n"
-       "  --discovery-server IP:PORT[;IP:PORT]  Fast DDS Discovery Server(s) instead of\n"
-       "                         multicast (default $PKM_DISCOVERY_SERVER, else\n"
-       "                         $ROS_DISCOVERY_SERVER)\n"
-       "  --dds-statistics       Fast DDS statistics writers (also $PKM_DDS_STATISTICS=1)\n"
-       "  --ros2-names           ROS 2 names: topics rt/pkm/..., types pkm::msg::dds_::X_\n"
-       "                         (also $PKM_ROS2_NAMES=1)\n"
-       "  --lockstep             lock-step simulation profiles for the cyclic topics\n"
-       "  --cycles N             (sim gateway) stop after N cycles (0: until signalled)\n"
-       "  --rt-priority N        SCHED_FIFO priority 1..99 with memory locked (0: normal)\n";
-  s += help.options;
-  s += "  -h, --help             this help\n";
-  return s;
-}
-
-int runService(const char* name, int argc, char** argv, const std::set<std::string>& extra_values,
-               const std::function<int(const ServiceArgs&)>& body) {
-  return runService(name, ServiceHelp{}, argc, argv, extra_values, body);
+  return cmdline::help(ServiceParser(name, help).app);
 }
 
 int runService(const char* name, const ServiceHelp& help, int argc, char** argv,
-               const std::set<std::string>& extra_values,
                const std::function<int(const ServiceArgs&)>& body) {
-  for (int i = 1; i < argc; ++i) {
-    if (std::strcmp(argv[i], "--help") == 0 || std::strcmp(argv[i], "-h") == 0) {
-      std::cout << serviceUsage(name, help);
-      return 0;
-    }
+  if (cmdline::helpWanted(std::vector<std::string>(argv + 1, argv + argc))) {
+    std::cout << serviceUsage(name, help);
+    return 0;
   }
   spdlog::set_pattern("%H:%M:%S.%e %l %v");
   ServiceArgs args;
   try {
-    args = parseServiceArgs(argc, argv, extra_values);  // throws only for usage errors
-  } catch (const std::runtime_error& e) {
+    args = ServiceParser(name, help).parse(argc, argv);
+  } catch (const cmdline::UsageError& e) {
     std::cerr << name << ": " << e.what() << " (see " << name << " --help)" << std::endl;
     return 2;
   }

@@ -9,6 +9,8 @@
 #include <string>
 #include <vector>
 
+#include <CLI/CLI.hpp>
+
 #include "pkm/dds/participant.hpp"
 
 namespace pkm::svc {
@@ -31,8 +33,21 @@ struct ServiceArgs {
   std::map<std::string, std::string> extra;  ///< node-specific --key value options
 };
 
-/// Parses the common arguments plus the node's own value options; throws std::runtime_error.
+/// A node's own value option: --name VALUE  help (in ServiceArgs::extra when given).
+struct ServiceOption {
+  const char* name;        ///< "controller"
+  const char* value_name;  ///< "KIND"
+  const char* help;        ///< one sentence; the help wraps it
+};
+
+/// Parses the common arguments plus the node's own value options (pkm::cmdline: CLI11, the
+/// services' and pkm's one parser; $PKM_DDS_DOMAIN, $PKM_DDS_PROFILES, $PKM_DDS_PARTICIPANT,
+/// $PKM_DISCOVERY_SERVER, $PKM_SECURITY and $PKM_IDENTITY are the defaults of their options);
+/// throws cmdline::UsageError (a std::runtime_error) in one line.
 ServiceArgs parseServiceArgs(int argc, char** argv, const std::set<std::string>& extra_values);
+
+/// A CLI11 check of a Discovery Server list as libs/dds reads it (IP:PORT[;IP:PORT]).
+CLI::Validator discoveryServerList();
 
 /// Outcome of asking for real-time scheduling.
 struct RealtimeResult {
@@ -64,24 +79,21 @@ dds::ParticipantOptions participantOptions(const ServiceArgs& args, const std::s
 /// "gateway", "pkm-estimator" -> "estimator".
 std::string serviceIdentity(const std::string& name);
 
-/// What `--help` prints beside the common arguments.
+/// What a service's `--help` says beside the common arguments, and its own options.
 struct ServiceHelp {
   const char* summary = "";  ///< what the process does, one line
   const char* usage = "";    ///< the synopsis after the name ("" : "--config FILE [options]")
-  const char* options = "";  ///< the node's own options, one "  --key VALUE  text" per line
+  std::vector<ServiceOption> options;  ///< the node's own value options
 };
 
-/// The full `--help` text of a service: synopsis, summary, common and own options.
+/// The full `--help` text of a service, generated from its declared options (pkm::cmdline):
+/// synopsis, summary, own and common options.
 std::string serviceUsage(const char* name, const ServiceHelp& help);
 
 /// `--help` / `-h` anywhere: prints serviceUsage() on stdout and returns 0, nothing started.
 /// A usage error (unknown option, missing or bad value, no --config): one line on stderr,
 /// exit code 2. Then runs body() and turns any exception into one line on stderr, exit code 1.
 int runService(const char* name, const ServiceHelp& help, int argc, char** argv,
-               const std::set<std::string>& extra_values,
-               const std::function<int(const ServiceArgs&)>& body);
-/// The same with a help text listing only the common arguments.
-int runService(const char* name, int argc, char** argv, const std::set<std::string>& extra_values,
                const std::function<int(const ServiceArgs&)>& body);
 
 /// Monotonic clock, ns.

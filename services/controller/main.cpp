@@ -10,12 +10,13 @@ namespace {
 const pkm::svc::ServiceHelp kHelp{
     "computed-torque (default), kinematic or joint PD control: ee_state, trajectory and\n"
     "supervisor_state in; drive_command and controller_status out",
-    "", "  --controller KIND      computed-torque (default), kinematic or pd\n"};
+    "",
+    {{"controller", "KIND", "computed-torque (default), kinematic or pd"}}};
 }  // namespace
 
 int main(int argc, char** argv) {
   return pkm::svc::runService(
-      "pkm-controller", kHelp, argc, argv, {"controller"}, [](const pkm::svc::ServiceArgs& a) {
+      "pkm-controller", kHelp, argc, argv, [](const pkm::svc::ServiceArgs& a) {
         const auto mechanism = pkm::model::loadMechanism(a.config);
         const auto it = a.extra.find("controller");
         const std::string kind = it == a.extra.end() ? "computed-torque" : it->second;

@@ -88,14 +88,13 @@ const pkm::svc::ServiceHelp kHelp{
     "three emulated CiA 402 drives on a CAN port, driving the plant simulator",
     "--config FILE [--transport SPEC] [--control PATH] [options]\n"
     "       pkm-drive-emulator --config FILE --control PATH --send COMMAND",
-    "  --transport SPEC       socketcan:IFACE or unix:PATH (default: can.transport of the\n"
-    "                         config)\n"
-    "  --control PATH         serve the control socket at PATH (faults, bus-off, ...)\n"
-    "  --send COMMAND         send one command to a running emulator's --control PATH,\n"
-    "                         print its reply and exit (\"fault 2 0x2310\")\n"};
+    {{"transport", "SPEC", "socketcan:IFACE or unix:PATH (default: can.transport of the config)"},
+     {"control", "PATH", "serve the control socket at PATH (faults, bus-off, ...)"},
+     {"send", "COMMAND",
+      "send one command to a running emulator's --control PATH, print its reply and exit "
+      "(\"fault 2 0x2310\")"}}};
 }  // namespace
 
 int main(int argc, char** argv) {
-  return pkm::svc::runService("pkm-drive-emulator", kHelp, argc, argv,
-                              {"transport", "control", "send"}, serve);
+  return pkm::svc::runService("pkm-drive-emulator", kHelp, argc, argv, serve);
 }

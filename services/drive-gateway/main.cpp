@@ -15,13 +15,12 @@ const pkm::svc::ServiceHelp kHelp{
     "the gateway's topics over CiA 402 drives (one per actuated joint) on a CANopen bus\n"
     "(SocketCAN or the unix stand-in)",
     "",
-    "  --transport SPEC       socketcan:IFACE or unix:PATH (default: can.transport of the\n"
-    "                         config)\n"};
+    {{"transport", "SPEC", "socketcan:IFACE or unix:PATH (default: can.transport of the config)"}}};
 }  // namespace
 
 int main(int argc, char** argv) {
   return pkm::svc::runService(
-      "pkm-drive-gateway", kHelp, argc, argv, {"transport"}, [](const pkm::svc::ServiceArgs& a) {
+      "pkm-drive-gateway", kHelp, argc, argv, [](const pkm::svc::ServiceArgs& a) {
         const auto mechanism = pkm::model::loadMechanism(a.config);
         const auto cfg = pkm::svc::loadGatewayConfig(a.config);
         const auto can = pkm::canopen::loadCanConfig(a.config, mechanism);

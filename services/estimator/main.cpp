@@ -10,12 +10,13 @@ namespace {
 const pkm::svc::ServiceHelp kHelp{
     "forward kinematics via G~, velocities, encoder residual and sigma_min: joint_state\n"
     "in, ee_state out",
-    "", ""};
+    "",
+    {}};
 }  // namespace
 
 int main(int argc, char** argv) {
   return pkm::svc::runService(
-      "pkm-estimator", kHelp, argc, argv, {}, [](const pkm::svc::ServiceArgs& a) {
+      "pkm-estimator", kHelp, argc, argv, [](const pkm::svc::ServiceArgs& a) {
         const auto mechanism = pkm::model::loadMechanism(a.config);
         pkm::svc::EstimatorNode node(mechanism, a.config, a);
         spdlog::info("pkm-estimator: running ({})", a.lockstep ? "lock-step" : "real-time");

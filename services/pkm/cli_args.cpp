@@ -2,66 +2,40 @@
 
 #include <cmath>
 #include <cstdlib>
+#include <stdexcept>
 
 #include <CLI/CLI.hpp>
 
 namespace pkm::cli {
 
-Args::Args(const std::vector<std::string>& argv, const std::set<std::string>& flags,
-           const std::set<std::string>& values) {
-  // One CLI11 parser (as the services'), its errors re-worded to the command line's one-line
-  // forms (tests/cli pin them): the last of a repeated option wins, --key=value as --key value.
-  CLI::App app;
-  app.set_help_flag();  // the command's help is main.cpp's
-  app.allow_extras();
-  app.option_defaults()->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);
-  std::map<std::string, CLI::Option*> flag_options, value_options;
-  std::map<std::string, std::string> given;
-  for (const std::string& key : flags) {
-    flag_options[key] = app.add_flag("--" + key)->disable_flag_override();
+Args::Args(const CLI::App& command) : command_(&command) {}
+
+const CLI::Option* Args::find(const std::string& key) const {
+  for (const std::string& name : {"--" + key, key}) {
+    for (const CLI::Option* opt : command_->get_options()) {
+      if (opt->get_name() == name) return opt;
+    }
   }
-  for (const std::string& key : values) {
-    value_options[key] = app.add_option("--" + key, given[key])->allow_extra_args(false);
-  }
-  std::vector<std::string> args(argv.rbegin(), argv.rend());  // CLI11 takes them reversed
-  try {
-    app.parse(args);
-  } catch (const CLI::ArgumentMismatch& e) {
-    // "--key: 1 required TEXT missing", or "--flag was given a disallowed flag override".
-    const std::string what = e.what();
-    const std::string name = what.substr(0, what.find_first_of(": "));
-    const std::string key = name.rfind("--", 0) == 0 ? name.substr(2) : name;
-    throw UsageError(flags.contains(key) ? "option --" + key + " takes no value"
-                                         : "option --" + key + " needs a value");
-  } catch (const CLI::ParseError& e) {
-    throw UsageError(e.what());
-  }
-  if (!app.remaining().empty()) {
-    const std::string a = app.remaining().front();
-    if (a.size() < 3 || a.rfind("--", 0) != 0) throw UsageError("unexpected argument '" + a + "'");
-    throw UsageError("unknown option " + a.substr(0, a.find('=')));
-  }
-  for (const auto& [key, option] : flag_options) {
-    if (option->count() > 0) flags_.insert(key);
-  }
-  for (const auto& [key, option] : value_options) {
-    if (option->count() > 0) values_[key] = given[key];
-  }
+  return nullptr;
 }
 
 bool Args::has(const std::string& key) const {
-  return flags_.contains(key) || values_.contains(key);
+  const CLI::Option* opt = find(key);  // a shared helper may ask for what a command lacks
+  return opt != nullptr && opt->count() > 0;
 }
 
 std::string Args::get(const std::string& key) const {
-  const auto it = values_.find(key);
-  if (it == values_.end()) throw UsageError("missing required option --" + key);
-  return it->second;
+  const CLI::Option* opt = find(key);
+  // A read of a value the command did not declare is the program's defect, not the user's.
+  if (opt == nullptr) {
+    throw std::logic_error("pkm " + command_->get_name() + ": no option --" + key + " declared");
+  }
+  if (opt->count() == 0) throw UsageError("missing required option --" + key);
+  return opt->as<std::string>();  // the last of a repeat
 }
 
 std::string Args::get(const std::string& key, const std::string& fallback) const {
-  const auto it = values_.find(key);
-  return it == values_.end() ? fallback : it->second;
+  return has(key) ? get(key) : fallback;
 }
 
 double parseNumber(const std::string& text, const std::string& what) {

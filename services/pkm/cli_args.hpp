@@ -1,29 +1,32 @@
 #pragma once
-// Option parsing for the pkm subcommands (CLI11, as the services'): --key value, --key=value,
-// --flag, nothing positional; the last of a repeated option wins.
+// The parsed options of one pkm subcommand: a view of the CLI::App that pkm::cmdline parsed
+// (services/pkm/main.cpp), with the typed reads the subcommands share.
 
-#include <map>
-#include <set>
-#include <stdexcept>
 #include <string>
 #include <vector>
+
+#include "pkm/cmdline/cmdline.hpp"
+
+namespace CLI {
+class App;
+class Option;
+}  // namespace CLI
 
 namespace pkm::cli {
 
 /// A usage error: printed as one line, exit code 2.
-class UsageError : public std::runtime_error {
- public:
-  using std::runtime_error::runtime_error;
-};
+using UsageError = cmdline::UsageError;
 
 class Args {
  public:
-  /// flags: options that take no value; values: options that take one. Anything else is an error.
-  Args(const std::vector<std::string>& argv, const std::set<std::string>& flags,
-       const std::set<std::string>& values);
+  /// command: a parsed subcommand; its options are looked up as --key, its positionals as key.
+  explicit Args(const CLI::App& command);
 
+  /// Given on the command line, or by its environment variable (false for an option the
+  /// command does not declare: the helpers commands share ask for what some lack).
   bool has(const std::string& key) const;
-  std::string get(const std::string& key) const;  ///< throws UsageError when absent
+  /// Throws UsageError when absent, std::logic_error when the command does not declare it.
+  std::string get(const std::string& key) const;
   std::string get(const std::string& key, const std::string& fallback) const;
   double number(const std::string& key) const;
   double number(const std::string& key, double fallback) const;
@@ -32,8 +35,8 @@ class Args {
   std::vector<std::string> list(const std::string& key) const;
 
  private:
-  std::map<std::string, std::string> values_;
-  std::set<std::string> flags_;
+  const CLI::Option* find(const std::string& key) const;
+  const CLI::App* command_;
 };
 
 double parseNumber(const std::string& text, const std::string& what);

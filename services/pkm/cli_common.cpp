@@ -6,6 +6,24 @@
 
 namespace pkm::cli {
 
+void declareConfig(CLI::App& c) {
+  cmdline::value(c, "config", "FILE", "mechanism YAML (deploy/config/hkust-rig.yaml)")->required();
+}
+
+void declareActuated(CLI::App& c) {
+  cmdline::value(c, "actuated", "theta1,theta2",
+                 "the actuated joints, at least two (default: the config's actuation)");
+}
+
+void declareBranch(CLI::App& c) {
+  cmdline::value(c, "branch", "+1,-1,-1",
+                 "the working mode, one sign per chain (default: the config's)");
+}
+
+void declareJson(CLI::App& c, const std::string& what) {
+  cmdline::flag(c, "json", what);
+}
+
 model::Mechanism loadConfig(const Args& args) {
   return model::loadMechanism(args.get("config"));
 }

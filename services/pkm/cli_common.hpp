@@ -7,22 +7,35 @@
 #include <Eigen/Core>
 #include <nlohmann/json.hpp>
 
+#include <CLI/CLI.hpp>
+
 #include "cli_args.hpp"
 #include "pkm/kinematics/geometry.hpp"
 #include "pkm/model/mechanism.hpp"
 
 namespace pkm::cli {
 
-/// A subcommand: name, one-line summary, full help text, entry point.
+/// A subcommand: name, one-line summary, the declaration of its options (and its help's
+/// prose: pkm::cmdline generates the help from them), entry point.
 struct Command {
   const char* name;
   const char* summary;
-  const char* help;
-  int (*run)(const std::vector<std::string>& argv);
+  void (*declare)(CLI::App& command);
+  int (*run)(const Args& args);
 };
 
 /// Every subcommand, in the order `pkm --help` lists them (defined in main.cpp).
 const std::vector<Command>& commands();
+
+/// The options several commands share, declared the same way everywhere.
+/// --config FILE, required (the kinematics and dynamics commands).
+void declareConfig(CLI::App& c);
+/// --actuated theta1,theta2 (which joints are driven; default the config's).
+void declareActuated(CLI::App& c);
+/// --branch B: the working mode, e.g. +1,-1,-1 (default the config's).
+void declareBranch(CLI::App& c);
+/// --json with what it prints.
+void declareJson(CLI::App& c, const std::string& what);
 
 /// --config FILE -> the validated mechanism (ConfigError propagates with file, line, key).
 model::Mechanism loadConfig(const Args& args);

@@ -13,22 +13,29 @@
 
 namespace pkm::cli {
 
-extern const char* const kAtlasHelp =
-    "usage: pkm atlas --config FILE --out DIR [--actuated theta1,theta2] [--branch B[/B...]]\n"
-    "                 [--grid N] [--quiet]\n\n"
-    "The singularity atlas (paper §2.2): for an actuation, the singular curves over the\n"
-    "configuration manifold and the workspace, the special points found on them and their\n"
-    "type (fold, pleat, umbrella, unstable), the forward-kinematics solution count across the\n"
-    "actuator plane (two actuators) and log10 cond(G^T) over the workspace per working mode.\n"
-    "Without --actuated: the config's actuation and, when it has more than two actuators,\n"
-    "also every subset with one actuator less (the degraded modes with one drive lost; for\n"
-    "the three-chain rig theta1,theta2 (the paper's Example 2), theta1,theta3 and\n"
-    "theta2,theta3), the subsets first, the full actuation last.\n"
-    "  --branch  working modes to analyse, e.g. +1,-1,-1/-1,-1,-1 (default: all 2^N)\n"
-    "  --grid    workspace grid nodes along the longer side (default 321)\n"
-    "  --quiet   no progress bar on stderr\n"
-    "Writes DIR/atlas.json, DIR/<actuators>_*.csv and DIR/*.png (angles in radians in the\n"
-    "JSON and CSV files, degrees in the plots).\n";
+void declareAtlas(CLI::App& c) {
+  cmdline::setProse(
+      c,
+      "The singularity atlas (paper §2.2): for an actuation, the singular curves over the\n"
+      "configuration manifold and the workspace, the special points found on them and their\n"
+      "type (fold, pleat, umbrella, unstable), the forward-kinematics solution count across the\n"
+      "actuator plane (two actuators) and log10 cond(G^T) over the workspace per working mode.\n"
+      "Without --actuated: the config's actuation and, when it has more than two actuators,\n"
+      "also every subset with one actuator less (the degraded modes with one drive lost; for\n"
+      "the three-chain rig theta1,theta2 (the paper's Example 2), theta1,theta3 and\n"
+      "theta2,theta3), the subsets first, the full actuation last.\n"
+      "Writes DIR/atlas.json, DIR/<actuators>_*.csv and DIR/*.png (angles in radians in the\n"
+      "JSON and CSV files, degrees in the plots).\n");
+  declareConfig(c);
+  cmdline::value(c, "out", "DIR", "where the report is written")->required();
+  declareActuated(c);
+  cmdline::value(c, "branch", "B[/B...]",
+                 "working modes to analyse, e.g. +1,-1,-1/-1,-1,-1, or all")
+      ->default_str("all 2^N");
+  cmdline::value(c, "grid", "N", "workspace grid nodes along the longer side, 21..4001")
+      ->default_str("321");
+  cmdline::flag(c, "quiet", "no progress bar on stderr");
+}
 
 namespace {
 
@@ -61,8 +68,7 @@ class ProgressBar {
 
 }  // namespace
 
-int runAtlas(const std::vector<std::string>& argv) {
-  const Args args(argv, {"quiet"}, {"config", "actuated", "branch", "out", "grid"});
+int runAtlas(const Args& args) {
   const auto t0 = std::chrono::steady_clock::now();
   const model::Mechanism m = loadConfig(args);
   const kin::Geometry base = kin::Geometry::fromMechanism(m);

@@ -11,18 +11,26 @@
 
 namespace pkm::cli {
 
-extern const char* const kDynamicsHelp =
-    "usage: pkm dynamics --config FILE --x X --y Y --vx VX --vy VY --torque T1,..,Tnu [--json]\n\n"
-    "One evaluation of the constrained dynamics of the cut-open chains at the end-effector\n"
-    "state (X, Y) [m], (VX, VY) [m/s] on the config's working mode, with the actuator torques\n"
-    "T1..Tnu [N m] (joint side, in the config's actuator order; friction off):\n"
-    "  M Theta_dd + C + N = tau + A^T lambda (eq. 7), lambda of eq. (10), Theta_dd of\n"
-    "  eq. (11)-(12), P_w = I - A^T (A M^-1 A^T)^-1 A M^-1 and the end-effector acceleration.\n"
-    "Theta = (theta_1..theta_N, phi_1..phi_N), Theta_d = J X_d.\n"
-    "  --json    machine-readable output: xdd, theta_dd, lambda, M, P_w (and theta, theta_d)\n";
+void declareDynamics(CLI::App& c) {
+  cmdline::setProse(
+      c,
+      "One evaluation of the constrained dynamics of the cut-open chains at the end-effector\n"
+      "state (X, Y) [m], (VX, VY) [m/s] on the config's working mode, with the actuator torques\n"
+      "T1..Tnu [N m] (joint side, in the config's actuator order; friction off):\n"
+      "  M Theta_dd + C + N = tau + A^T lambda (eq. 7), lambda of eq. (10), Theta_dd of\n"
+      "  eq. (11)-(12), P_w = I - A^T (A M^-1 A^T)^-1 A M^-1 and the end-effector acceleration.\n"
+      "Theta = (theta_1..theta_N, phi_1..phi_N), Theta_d = J X_d.\n");
+  declareConfig(c);
+  cmdline::value(c, "x", "X", "end-effector x [m]")->required();
+  cmdline::value(c, "y", "Y", "end-effector y [m]")->required();
+  cmdline::value(c, "vx", "VX", "end-effector velocity x [m/s]")->required();
+  cmdline::value(c, "vy", "VY", "end-effector velocity y [m/s]")->required();
+  cmdline::value(c, "torque", "T1,..,Tnu", "actuator torques [N m], one per actuated joint")
+      ->required();
+  declareJson(c, "machine-readable output: xdd, theta_dd, lambda, M, P_w (and theta, theta_d)");
+}
 
-int runDynamics(const std::vector<std::string>& argv) {
-  const Args args(argv, {"json"}, {"config", "x", "y", "vx", "vy", "torque"});
+int runDynamics(const Args& args) {
   const model::Mechanism m = loadConfig(args);
   const Eigen::Vector2d X(args.number("x"), args.number("y"));
   const Eigen::Vector2d X_d(args.number("vx"), args.number("vy"));

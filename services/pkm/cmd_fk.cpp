@@ -8,18 +8,26 @@
 
 namespace pkm::cli {
 
-extern const char* const kFkHelp =
-    "usage: pkm fk --config FILE --angles a,b[,c...] [--actuated theta1,theta2] [--degrees]\n"
-    "              [--tolerance RAD] [--json]\n\n"
-    "Forward kinematics from the actuated joints' angles (radians, or degrees with --degrees),\n"
-    "in the order of --actuated (default: the config's actuated joints).\n"
-    "With two actuators: every exact solution (up to 4 for theta1, theta2 on the HKUST rig).\n"
-    "With more: the least-squares solutions by G~ iteration whose encoder-consistency\n"
-    "residual is at most --tolerance (default 1e-3 rad).\n"
-    "  --json    machine-readable output (angles in radians)\n";
+void declareFk(CLI::App& c) {
+  cmdline::setProse(
+      c,
+      "Forward kinematics from the actuated joints' angles (radians, or degrees with --degrees),\n"
+      "in the order of --actuated (default: the config's actuated joints).\n"
+      "With two actuators: every exact solution (up to 4 for theta1, theta2 on the HKUST rig).\n"
+      "With more: the least-squares solutions by G~ iteration whose encoder-consistency\n"
+      "residual is at most --tolerance.\n");
+  declareConfig(c);
+  cmdline::value(c, "angles", "a,b[,c...]", "the actuated joints' angles")->required();
+  declareActuated(c);
+  cmdline::flag(c, "degrees", "--angles in degrees");
+  cmdline::value(c, "tolerance", "RAD",
+                 "largest encoder-consistency residual of a solution with more than two "
+                 "actuators")
+      ->default_str("1e-3");
+  declareJson(c, "machine-readable output (angles in radians)");
+}
 
-int runFk(const std::vector<std::string>& argv) {
-  const Args args(argv, {"json", "degrees"}, {"config", "angles", "actuated", "tolerance"});
+int runFk(const Args& args) {
   const model::Mechanism m = loadConfig(args);
   const kin::Geometry g = geometryFrom(m, args);
   const std::vector<double> angles = args.numbers("angles");

@@ -10,17 +10,22 @@
 
 namespace pkm::cli {
 
-extern const char* const kIkHelp =
-    "usage: pkm ik --config FILE --x X --y Y [--branch +1,-1,-1] [--actuated theta1,theta2]\n"
-    "              [--json]\n\n"
-    "Inverse kinematics of every chain at the end-effector point (X, Y) [m] on a working\n"
-    "mode (default: the config's), the actuation Jacobian G^T (delta theta_a = G^T delta X,\n"
-    "paper eq. 1), G~ = (G G^T)^-1 G (delta X = G~ delta theta_a) and the smallest singular\n"
-    "value and condition number of G^T.\n"
-    "  --json    machine-readable output (angles in radians)\n";
+void declareIk(CLI::App& c) {
+  cmdline::setProse(
+      c,
+      "Inverse kinematics of every chain at the end-effector point (X, Y) [m] on a working\n"
+      "mode (default: the config's), the actuation Jacobian G^T (delta theta_a = G^T delta X,\n"
+      "paper eq. 1), G~ = (G G^T)^-1 G (delta X = G~ delta theta_a) and the smallest singular\n"
+      "value and condition number of G^T.\n");
+  declareConfig(c);
+  cmdline::value(c, "x", "X", "end-effector x [m]")->required();
+  cmdline::value(c, "y", "Y", "end-effector y [m]")->required();
+  declareBranch(c);
+  declareActuated(c);
+  declareJson(c, "machine-readable output (angles in radians)");
+}
 
-int runIk(const std::vector<std::string>& argv) {
-  const Args args(argv, {"json"}, {"config", "x", "y", "branch", "actuated"});
+int runIk(const Args& args) {
   const model::Mechanism m = loadConfig(args);
   const kin::Geometry g = geometryFrom(m, args);
   const Eigen::Vector2d X(args.number("x"), args.number("y"));

@@ -32,85 +32,87 @@ using process::ChildSet;
 using process::ChildSpec;
 using process::describeStatus;
 
-extern const char* const kLaunchHelp =
-    "usage: pkm launch sim|can-sim [--config FILE] [--lockstep] [--domain N]\n"
-    "                      [--dds-profiles FILE] [--dds-participant PROFILE]\n"
-    "                      [--discovery-server IP:PORT[;IP:PORT]] [--ros2-names]\n"
-    "                      [--dds-statistics]\n"
-    "                      [--rt-priority N] [--transport SPEC] [--plant model|mujoco]\n"
-    "                      [--demo [--out DIR] [--demo-duration S] [--error-bound M]]\n"
-    "                      [--services LIST] [--bin-dir DIR] [--cycles N]\n"
-    "                      [--ready-timeout S] [--timeout S] [--grace S]\n\n"
-    "sim starts the simulated stack: pkm-sim-gateway, pkm-estimator, pkm-controller and\n"
-    "pkm-supervisor, each with --config, --dds-profiles, --domain (and --lockstep).\n"
-    "can-sim starts the same stack through the CAN path: pkm-drive-emulator (one CiA 402\n"
-    "drive per actuated joint, and the plant, on a CAN bus) and pkm-drive-gateway in place\n"
-    "of the sim gateway (e.g. --config deploy/config/four-chain-can.yaml: four drives, 800 Hz).\n"
-    "Every line a service prints is prefixed with its name ([gateway], [estimator],\n"
-    "[controller], [supervisor], [emulator]); pkm's own lines with [launch]. Once every\n"
-    "service's writers and command readers are matched and the supervisor has published its\n"
-    "state, pkm prints the line '[launch] stack up: ...' (wait for it in scripts, or run\n"
-    "pkm status --wait-ready).\n\n"
-    "Ctrl-C / SIGTERM / SIGHUP are forwarded to every service (SIGHUP as SIGTERM), the\n"
-    "emulator last, once the others have exited (the gateway disables the drives on a bus\n"
-    "that is still there); services\n"
-    "that have not exited after --grace seconds (default 5; a second Ctrl-C cuts it short) are\n"
-    "killed with SIGKILL, and then `fastdds shm clean` removes their shared-memory files.\n"
-    "Each service runs in its own process group and gets SIGTERM if pkm itself dies, so\n"
-    "nothing is left behind. If the gateway (or the emulator) dies, the stack is stopped (it is\n"
-    "the clock and the last line of defence; exit 1); if another service dies, pkm reports it\n"
-    "and keeps the rest running (exit 1 at the end). Exit 0 when every service exited cleanly.\n\n"
-    "  --config FILE      mechanism YAML (default $PKM_CONFIG, else the source tree's\n"
-    "                     deploy/config/hkust-rig.yaml; can-sim: hkust-rig-can.yaml)\n"
-    "  --lockstep         lock-step simulation (the *_lockstep profiles: deeper history)\n"
-    "  --domain N         DDS domain id (default $PKM_DDS_DOMAIN, else 0)\n"
-    "  --dds-profiles F   Fast DDS XML profiles (default $PKM_DDS_PROFILES, else the source\n"
-    "                     tree's deploy/dds/pkm-profiles.xml)\n"
-    "  --dds-participant P  participant profile (transports, discovery) of every service and\n"
-    "                     of pkm's own observer, e.g. a site's discovery-server client profile\n"
-    "                     where multicast is absent (default $PKM_DDS_PARTICIPANT, else\n"
-    "                     pkm_participant). The other participants on the domain (pkm status,\n"
-    "                     monitoring tools) must be able to discover it\n"
-    "  --discovery-server IP:PORT[;IP:PORT]  discover through Fast DDS Discovery Server(s)\n"
-    "                     (server id = position, a second address is a backup) instead of\n"
-    "                     multicast; passed to every service (default $PKM_DISCOVERY_SERVER,\n"
-    "                     else $ROS_DISCOVERY_SERVER)\n"
-    "  --security DIR     DDS Security from a deploy/security/make-pki.sh directory (default\n"
-    "                     $PKM_SECURITY): every service takes part with its own identity\n"
-    "                     (gateway, estimator, ...), pkm's observer and the demo with\n"
-    "                     --identity NAME (default $PKM_IDENTITY, else operator)\n"
-    "  --ros2-names       ROS 2 names (topics rt/pkm/..., types pkm::msg::dds_::X_) for every\n"
-    "                     service and the observer (default $PKM_ROS2_NAMES=1): what ROS 2\n"
-    "                     tools see; every other participant must use them too\n"
-    "  --dds-statistics   Fast DDS statistics writers (Fast DDS Monitor) in every service\n"
-    "                     and the observer (default $PKM_DDS_STATISTICS=1)\n"
-    "  --rt-priority N    SCHED_FIFO priority of the cyclic services (gateway, estimator,\n"
-    "                     controller, emulator; the supervisor gets N-10), with memory locked;\n"
-    "                     0 for normal scheduling. Default 80 in real-time mode, 0 with\n"
-    "                     --lockstep (a simulation running flat out at RT priority would\n"
-    "                     starve the machine). Refused (no CAP_SYS_NICE): a warning, and the\n"
-    "                     services run with normal scheduling\n"
-    "  --plant P          sim: the sim gateway's plant, model (the project's model of the\n"
-    "                     mechanism, default) or mujoco (MuJoCo built from the same config)\n"
-    "  --transport SPEC   can-sim: the CAN bus, unix:PATH (default: a socket in a fresh\n"
-    "                     directory under $TMPDIR) or socketcan:IFACE (e.g. a vcan)\n"
-    "  --demo             once the stack is up: enable, run a circle (centre 0.30,0.0 m,\n"
-    "                     radius 0.08 m, 1 Hz), collect ControllerStatus / DriveStatus /\n"
-    "                     ee_state, print the tracking and latency report, write it to --out,\n"
-    "                     stop the stack; exit 1 if the trajectory is rejected, no samples\n"
-    "                     come, or the RMS error is above --error-bound\n"
-    "  --out DIR          demo output: report.json, tracking_error.csv, ee_state.csv,\n"
-    "                     tracking_error.png (default out/demo)\n"
-    "  --demo-duration S  seconds of the circle, gateway clock (default 3)\n"
-    "  --error-bound M    RMS tracking error bound of the demo in metres (default 0.01)\n"
-    "  --services LIST    start only these of gateway,estimator,controller,supervisor\n"
-    "                     (can-sim: and emulator)\n"
-    "  --bin-dir DIR      take the service executables from DIR (default $PKM_BIN_DIR, else\n"
-    "                     <dir of pkm>/../<service>/ in the build tree, else <dir of pkm>/)\n"
-    "  --cycles N         passed to the gateway: stop the stack after N cycles (exit 0)\n"
-    "  --ready-timeout S  seconds to wait for 'stack up' (default 30; the demo fails after)\n"
-    "  --timeout S        seconds per demo step (supervisor answer, verdict; default 10)\n"
-    "  --grace S          seconds between the forwarded signal and SIGKILL (default 5)\n";
+void declareLaunch(CLI::App& c) {
+  cmdline::setProse(
+      c,
+      "sim starts the simulated stack: pkm-sim-gateway, pkm-estimator, pkm-controller and\n"
+      "pkm-supervisor, each with --config, --dds-profiles, --domain (and --lockstep).\n"
+      "can-sim starts the same stack through the CAN path: pkm-drive-emulator (one CiA 402\n"
+      "drive per actuated joint, and the plant, on a CAN bus) and pkm-drive-gateway in place\n"
+      "of the sim gateway (e.g. --config deploy/config/four-chain-can.yaml: four drives, 800 Hz).\n"
+      "Every line a service prints is prefixed with its name ([gateway], [estimator],\n"
+      "[controller], [supervisor], [emulator]); pkm's own lines with [launch]. Once every\n"
+      "service's writers and command readers are matched and the supervisor has published its\n"
+      "state, pkm prints the line '[launch] stack up: ...' (wait for it in scripts, or run\n"
+      "pkm status --wait-ready).\n\n"
+      "Ctrl-C / SIGTERM / SIGHUP are forwarded to every service (SIGHUP as SIGTERM), the\n"
+      "emulator last, once the others have exited (the gateway disables the drives on a bus\n"
+      "that is still there); services that have not exited after --grace seconds (a second\n"
+      "Ctrl-C cuts it short) are killed with SIGKILL, and then `fastdds shm clean` removes\n"
+      "their shared-memory files. Each service runs in its own process group and gets SIGTERM\n"
+      "if pkm itself dies, so nothing is left behind. If the gateway (or the emulator) dies,\n"
+      "the stack is stopped (it is the clock and the last line of defence; exit 1); if another\n"
+      "service dies, pkm reports it and keeps the rest running (exit 1 at the end). Exit 0 when\n"
+      "every service exited cleanly.\n\n"
+      "The DDS options go to every service and to pkm's own observer. With --security every\n"
+      "service takes part with its own identity (gateway, estimator, ...), the observer and the\n"
+      "demo with --identity. With --ros2-names every other participant must use them too.\n");
+  cmdline::positional(c, "target", "sim|can-sim", "what to launch");
+  cmdline::value(c, "config", "FILE", "mechanism YAML")
+      ->envname("PKM_CONFIG")
+      ->default_str("the source tree's deploy/config/hkust-rig.yaml; can-sim: hkust-rig-can.yaml");
+  cmdline::flag(c, "lockstep", "lock-step simulation (the *_lockstep profiles: deeper history)");
+  cmdline::value(c, "rt-priority", "N",
+                 "SCHED_FIFO priority of the cyclic services (gateway, estimator, controller, "
+                 "emulator; the supervisor gets N-10), with memory locked; 0 for normal "
+                 "scheduling. Refused (no CAP_SYS_NICE): a warning, and the services run with "
+                 "normal scheduling")
+      ->default_str(
+          "80 in real-time mode, 0 with --lockstep (a simulation running flat out at "
+          "RT priority would starve the machine)");
+  cmdline::value(c, "plant", "model|mujoco",
+                 "sim: the sim gateway's plant, the project's model of the mechanism or MuJoCo "
+                 "built from the same config")
+      ->default_str("model");
+  cmdline::value(c, "transport", "SPEC",
+                 "can-sim: the CAN bus, unix:PATH or socketcan:IFACE (e.g. a vcan)")
+      ->default_str("a socket in a fresh directory under $TMPDIR");
+  cmdline::flag(c, "demo",
+                "once the stack is up: enable, run a circle (centre 0.30,0.0 m, radius 0.08 m, "
+                "1 Hz), collect ControllerStatus / DriveStatus / ee_state, print the tracking "
+                "and latency report, write it to --out, stop the stack; exit 1 if the "
+                "trajectory is rejected, no samples come, or the RMS error is above "
+                "--error-bound");
+  cmdline::value(c, "out", "DIR",
+                 "demo output: report.json, tracking_error.csv, ee_state.csv, "
+                 "tracking_error.png")
+      ->default_str("out/demo");
+  cmdline::value(c, "demo-duration", "S", "seconds of the circle, gateway clock")->default_str("3");
+  cmdline::value(c, "error-bound", "M", "RMS tracking error bound of the demo in metres")
+      ->default_str("0.01");
+  cmdline::value(c, "services", "LIST",
+                 "start only these of gateway,estimator,controller,supervisor (can-sim: and "
+                 "emulator)");
+  cmdline::value(c, "bin-dir", "DIR", "take the service executables from DIR")
+      ->envname("PKM_BIN_DIR")
+      ->default_str("<dir of pkm>/../<service>/ in the build tree, else <dir of pkm>/");
+  cmdline::value(c, "cycles", "N", "passed to the gateway: stop the stack after N cycles (exit 0)");
+  cmdline::value(c, "ready-timeout", "S", "seconds to wait for 'stack up' (the demo fails after)")
+      ->default_str("30");
+  cmdline::value(c, "timeout", "S", "seconds per demo step (supervisor answer, verdict)")
+      ->default_str("10");
+  cmdline::value(c, "grace", "S", "seconds between the forwarded signal and SIGKILL")
+      ->default_str("5");
+  declareDdsOptions(c);
+  cmdline::value(c, "dds-participant", "PROFILE",
+                 "participant profile (transports, discovery) of every service and of pkm's own "
+                 "observer, e.g. a site's discovery-server client profile where multicast is "
+                 "absent. The other participants on the domain (pkm status, monitoring tools) "
+                 "must be able to discover it")
+      ->envname("PKM_DDS_PARTICIPANT")
+      ->default_str("pkm_participant")
+      ->group("DDS options (as for every service, services/README.md)");
+}
 
 namespace {
 
@@ -149,19 +151,13 @@ struct JoinOnExit {
 
 }  // namespace
 
-int runLaunch(const std::vector<std::string>& argv_in) {
-  std::vector<std::string> argv = argv_in;
-  const std::set<std::string> values =
-      ddsValueOptions({"config", "out", "demo-duration", "error-bound", "services", "bin-dir",
-                       "cycles", "ready-timeout", "timeout", "grace", "rt-priority", "transport",
-                       "dds-participant", "plant"});
-  const auto words = takePositionals(argv, values);
-  const Args args(argv, ddsFlags({"lockstep", "demo"}), values);
-  if (words.empty()) throw UsageError("say what to launch: pkm launch sim|can-sim");
-  if (words.size() > 1 || (words[0] != "sim" && words[0] != "can-sim")) {
-    throw UsageError("unknown launch target '" + words.back() + "' (sim or can-sim)");
+int runLaunch(const Args& args) {
+  if (!args.has("target")) throw UsageError("say what to launch: pkm launch sim|can-sim");
+  const std::string target = args.get("target");
+  if (target != "sim" && target != "can-sim") {
+    throw UsageError("unknown launch target '" + target + "' (sim or can-sim)");
   }
-  const bool can = words[0] == "can-sim";
+  const bool can = target == "can-sim";
   if (!can && args.has("transport")) throw UsageError("--transport goes with can-sim");
   if (can && args.has("plant")) throw UsageError("--plant goes with sim");
   if (args.has("plant")) {
@@ -224,8 +220,7 @@ int runLaunch(const std::vector<std::string>& argv_in) {
   demo_options.error_bound = args.number("error-bound", 0.01);
   if (!(demo_options.error_bound > 0.0)) throw UsageError("--error-bound must be positive");
 
-  const bool default_config = !args.has("config") && std::getenv("PKM_CONFIG") == nullptr;
-  const std::string config = (can && default_config)
+  const std::string config = (can && !args.has("config"))  // --config or $PKM_CONFIG
                                  ? std::filesystem::absolute(PKM_DEFAULT_CAN_CONFIG).string()
                                  : configFile(args);
   if (!std::filesystem::is_regular_file(config))
@@ -239,10 +234,7 @@ int runLaunch(const std::vector<std::string>& argv_in) {
   const std::string discovery_servers = ddsDiscoveryServers(args);
   const std::string security = ddsSecurity(args);  // each service with its own identity
   const bool ros2_names = ddsRos2Names(args);
-  std::string bin_dir = args.get("bin-dir", "");
-  if (bin_dir.empty()) {
-    if (const char* env = std::getenv("PKM_BIN_DIR"); env != nullptr) bin_dir = env;
-  }
+  const std::string bin_dir = args.get("bin-dir", "");  // or $PKM_BIN_DIR
   // can-sim: the bus between the emulator and the gateway, and the emulator's control socket
   // (fault injection: pkm-drive-emulator --control PATH --send "fault 2 0x2310"). The default
   // unix socket lives in a directory of its own, removed when pkm exits.

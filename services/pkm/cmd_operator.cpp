@@ -12,52 +12,67 @@
 
 namespace pkm::cli {
 
-#define PKM_OPERATOR_USAGE(cmd) \
-  "usage: pkm " cmd " [--timeout S] [--domain N] [--dds-profiles FILE] [--json]\n\n"
+namespace {
 
-#define PKM_OPERATOR_OPTIONS                                                                   \
-  "\nThe command is an OperatorCommand on pkm/operator_command (reliable), read by the\n"      \
-  "supervisor and the gateway. pkm waits until a supervisor is there, sends the command\n"     \
-  "(re-sending it with the same sequence number every 0.5 s), and prints the mode of the\n"    \
-  "first SupervisorState that reflects it. Exit 1 with one line if no supervisor answers\n"    \
-  "or the state does not follow within the timeout.\n"                                         \
-  "  --timeout S     seconds to wait for the supervisor and for its answer (default 5)\n"      \
-  "  --domain N      DDS domain id (default $PKM_DDS_DOMAIN, else 0)\n"                        \
-  "  --dds-profiles  Fast DDS XML profiles (default $PKM_DDS_PROFILES, else the source\n"      \
-  "                  tree's deploy/dds/pkm-profiles.xml)\n"                                    \
-  "  --discovery-server IP:PORT[;IP:PORT]  Fast DDS Discovery Server(s) instead of\n"          \
-  "                  multicast (default $PKM_DISCOVERY_SERVER, else $ROS_DISCOVERY_SERVER)\n"  \
-  "  --security DIR  DDS Security (deploy/security/make-pki.sh; default $PKM_SECURITY) as\n"   \
-  "                  --identity NAME (default $PKM_IDENTITY, else operator)\n"                 \
-  "  --ros2-names    ROS 2 topic and type names, as the stack's (default $PKM_ROS2_NAMES=1)\n" \
-  "  --json          the resulting SupervisorState as JSON\n"
+// What every operator command's help says after its own line.
+constexpr const char* kOperatorProse =
+    "\nThe command is an OperatorCommand on pkm/operator_command (reliable), read by the\n"
+    "supervisor and the gateway. pkm waits until a supervisor is there, sends the command\n"
+    "(re-sending it with the same sequence number every 0.5 s), and prints the mode of the\n"
+    "first SupervisorState that reflects it. Exit 1 with one line if no supervisor answers\n"
+    "or the state does not follow within the timeout.\n";
 
-extern const char* const kEnableHelp = PKM_OPERATOR_USAGE("enable")
-    "Enables the drives (the gateway) and makes the supervisor operational: confirmed when\n"
-    "its mode is READY (idle), RUNNING (on a trajectory) or DEGRADED (a drive marked\n"
-    "faulted). From HOLD it resumes; a latched ESTOP / FAULT needs pkm reset first.\n"
-    PKM_OPERATOR_OPTIONS;
-extern const char* const kHoldHelp = PKM_OPERATOR_USAGE("hold")
-    "Holds the current position: confirmed when the supervisor's mode is HOLD.\n"
-    PKM_OPERATOR_OPTIONS;
-extern const char* const kEstopHelp = PKM_OPERATOR_USAGE("estop")
-    "Emergency stop (latched until pkm reset): confirmed when the mode is ESTOP.\n"
-    PKM_OPERATOR_OPTIONS;
-extern const char* const kResetHelp = PKM_OPERATOR_USAGE("reset")
-    "Resets a latched ESTOP / FAULT: confirmed when the mode is neither ESTOP nor FAULT.\n"
-    PKM_OPERATOR_OPTIONS;
-extern const char* const kFaultHelp =
-    "usage: pkm fault --joint JOINT [--clear] [--config FILE] [--timeout S] [--domain N]\n"
-    "                 [--dds-profiles FILE] [--json]\n\n"
-    "Marks the drive of JOINT (theta1, theta2, ... as in the config; or the ambient index)\n"
-    "faulted: the supervisor drops it from the active actuation and goes to DEGRADED mode;\n"
-    "confirmed when JOINT is no longer in active_joints. With --clear the drive is cleared\n"
-    "again, confirmed when JOINT is back in active_joints.\n"
-    "  --config FILE   mechanism YAML naming the joints (default $PKM_CONFIG, else the\n"
-    "                  source tree's deploy/config/hkust-rig.yaml)\n" PKM_OPERATOR_OPTIONS;
+void declareOperator(CLI::App& c, const std::string& what) {
+  cmdline::setProse(c, what + kOperatorProse);
+  cmdline::value(c, "timeout", "S", "seconds to wait for the supervisor and for its answer")
+      ->default_str("5");
+  declareJson(c, "the resulting SupervisorState as JSON");
+}
 
-#undef PKM_OPERATOR_USAGE
-#undef PKM_OPERATOR_OPTIONS
+}  // namespace
+
+void declareEnable(CLI::App& c) {
+  declareOperator(
+      c,
+      "Enables the drives (the gateway) and makes the supervisor operational: confirmed when\n"
+      "its mode is READY (idle), RUNNING (on a trajectory) or DEGRADED (a drive marked\n"
+      "faulted). From HOLD it resumes; a latched ESTOP / FAULT needs pkm reset first.\n");
+  declareStackConfig(c, "for the joint names");
+  declareDdsOptions(c);
+}
+
+void declareHold(CLI::App& c) {
+  declareOperator(c, "Holds the current position: confirmed when the supervisor's mode is HOLD.\n");
+  declareStackConfig(c, "for the joint names");
+  declareDdsOptions(c);
+}
+
+void declareEstop(CLI::App& c) {
+  declareOperator(c,
+                  "Emergency stop (latched until pkm reset): confirmed when the mode is ESTOP.\n");
+  declareStackConfig(c, "for the joint names");
+  declareDdsOptions(c);
+}
+
+void declareReset(CLI::App& c) {
+  declareOperator(
+      c, "Resets a latched ESTOP / FAULT: confirmed when the mode is neither ESTOP nor FAULT.\n");
+  declareStackConfig(c, "for the joint names");
+  declareDdsOptions(c);
+}
+
+void declareFault(CLI::App& c) {
+  declareOperator(
+      c,
+      "Marks the drive of JOINT (theta1, theta2, ... as in the config; or the ambient index)\n"
+      "faulted: the supervisor drops it from the active actuation and goes to DEGRADED mode;\n"
+      "confirmed when JOINT is no longer in active_joints. With --clear the drive is cleared\n"
+      "again, confirmed when JOINT is back in active_joints.\n");
+  cmdline::value(c, "joint", "JOINT", "the drive's joint")->required();
+  cmdline::flag(c, "clear", "clear the drive's fault mark instead");
+  declareStackConfig(c, "naming the joints");
+  declareDdsOptions(c);
+}
 
 namespace {
 
@@ -71,13 +86,7 @@ std::string jointList(const std::vector<int>& joints, int num_chains) {
   return out.empty() ? "none" : out;
 }
 
-int operatorCommand(const std::vector<std::string>& argv, msg::OperatorAction action,
-                    bool joint_option) {
-  const Args args(argv,
-                  ddsFlags(joint_option ? std::set<std::string>{"json", "clear"}
-                                        : std::set<std::string>{"json"}),
-                  ddsValueOptions(joint_option ? std::set<std::string>{"timeout", "joint", "config"}
-                                               : std::set<std::string>{"timeout"}));
+int operatorCommand(const Args& args, msg::OperatorAction action, bool joint_option) {
   const auto timeout = secondsOption(args, "timeout", 5.0);
   int joint = -1;
   int num_chains = 0;
@@ -122,19 +131,19 @@ int operatorCommand(const std::vector<std::string>& argv, msg::OperatorAction ac
 
 }  // namespace
 
-int runEnable(const std::vector<std::string>& a) {
+int runEnable(const Args& a) {
   return operatorCommand(a, msg::OPERATOR_ENABLE, false);
 }
-int runHold(const std::vector<std::string>& a) {
+int runHold(const Args& a) {
   return operatorCommand(a, msg::OPERATOR_HOLD, false);
 }
-int runEstop(const std::vector<std::string>& a) {
+int runEstop(const Args& a) {
   return operatorCommand(a, msg::OPERATOR_ESTOP, false);
 }
-int runReset(const std::vector<std::string>& a) {
+int runReset(const Args& a) {
   return operatorCommand(a, msg::OPERATOR_RESET, false);
 }
-int runFault(const std::vector<std::string>& a) {
+int runFault(const Args& a) {
   return operatorCommand(a, msg::OPERATOR_MARK_FAULTED, true);
 }
 

@@ -17,17 +17,22 @@
 
 namespace pkm::cli {
 
-extern const char* const kPlotHelp =
-    "usage: pkm plot RUN.mcap --out DIR\n\n"
-    "Draws a pkm record file (validated as pkm replay does) into DIR (created):\n"
-    "  tracking_error.png  |(error_x, error_y)| of controller_status [mm]\n"
-    "  sigma_min.png       sigma_min of ee_state and of singularity, with its warn / hold levels\n"
-    "  torques.png         drive_command torque of every joint [N m]\n"
-    "  loop_latency.png    per cycle: drive_command k's source timestamp minus joint_state k's\n"
-    "                      (gateway publishes -> controller publishes), and the gateway's own\n"
-    "                      p50 / p99 from drive_status [us]\n"
-    "The time axis is the recorder's receive time (log_time) from the first sample. A figure\n"
-    "whose topics are not in the file is skipped (said on stdout); none at all: exit 1.\n";
+void declarePlot(CLI::App& c) {
+  cmdline::setProse(
+      c,
+      "Draws a pkm record file (validated as pkm replay does) into DIR (created):\n"
+      "  tracking_error.png  |(error_x, error_y)| of controller_status [mm]\n"
+      "  sigma_min.png       sigma_min of ee_state and of singularity, with its warn / hold "
+      "levels\n"
+      "  torques.png         drive_command torque of every joint [N m]\n"
+      "  loop_latency.png    per cycle: drive_command k's source timestamp minus joint_state k's\n"
+      "                      (gateway publishes -> controller publishes), and the gateway's own\n"
+      "                      p50 / p99 from drive_status [us]\n"
+      "The time axis is the recorder's receive time (log_time) from the first sample. A figure\n"
+      "whose topics are not in the file is skipped (said on stdout); none at all: exit 1.\n");
+  cmdline::positional(c, "recording", "RUN.mcap", "the pkm record file");
+  cmdline::value(c, "out", "DIR", "where the PNGs go (created)")->required();
+}
 
 #if PKM_HAVE_PLOT
 namespace {
@@ -48,22 +53,18 @@ bool decodeAs(const mcap::Message& m, T& out) {
 }  // namespace
 #endif
 
-int runPlot(const std::vector<std::string>& argv_in) {
-  std::vector<std::string> argv = argv_in;
-  const std::set<std::string> values = {"out"};
-  const auto words = takePositionals(argv, values);
-  const Args args(argv, {}, values);
-  if (words.size() != 1) throw UsageError("give exactly one recording (RUN.mcap)");
-  if (!args.has("out")) throw UsageError("--out DIR is required");
+int runPlot(const Args& args) {
+  if (!args.has("recording")) throw UsageError("give exactly one recording (RUN.mcap)");
+  const std::string file = args.get("recording");
 #if !PKM_HAVE_PLOT
   throw std::runtime_error("this pkm was built without pkm::plot (cairo)");
 #else
-  const Recording rec = readRecording(words[0]);
+  const Recording rec = readRecording(file);
   const std::filesystem::path dir = args.get("out");
   std::error_code ec;
   std::filesystem::create_directories(dir, ec);
   if (ec) throw std::runtime_error(dir.string() + ": cannot create: " + ec.message());
-  if (rec.file.messages.empty()) throw std::runtime_error(words[0] + ": no samples to plot");
+  if (rec.file.messages.empty()) throw std::runtime_error(file + ": no samples to plot");
   std::uint64_t t0 = rec.file.messages.front().log_time;
   for (const auto& m : rec.file.messages) t0 = std::min(t0, m.log_time);
 
@@ -197,7 +198,7 @@ int runPlot(const std::vector<std::string>& argv_in) {
   } else {
     skip("loop_latency.png", "no joint_state + drive_command or drive_status samples");
   }
-  if (written == 0) throw std::runtime_error(words[0] + ": nothing to plot");
+  if (written == 0) throw std::runtime_error(file + ": nothing to plot");
   return 0;
 #endif
 }

@@ -24,34 +24,36 @@
 
 namespace pkm::cli {
 
-extern const char* const kRecordHelp =
-    "usage: pkm record --out RUN.mcap [--duration S] [--topics a,b,...] [--lockstep]\n"
-    "                  [--domain N] [--dds-profiles FILE] [--dds-participant PROFILE]\n"
-    "                  [--discovery-server IP:PORT[;IP:PORT]]\n\n"
-    "Records every pkm topic (or those of --topics) into an MCAP file (https://mcap.dev), the\n"
-    "container Foxglove and rosbag2 read: one omgidl schema per IDL type (the text of\n"
-    "idl/pkm_msgs.idl), one channel per topic named as on the wire, message encoding 'cdr'\n"
-    "(each sample exactly as its writer serialised it, encapsulation header included),\n"
-    "log_time = when pkm record received it, publish_time = the writer's source timestamp\n"
-    "(both ns since the Unix epoch). Uncompressed chunks (128 KiB, or what came in a second),\n"
-    "each with its message indexes; a summary (schemas, channels, statistics, chunk index)\n"
-    "so that readers can seek. With ROS 2 names (--ros2-names, PKM_ROS2_NAMES=1), as rosbag2\n"
-    "records: one ros2msg schema per message of the ROS 2 interface package idl/ros2/pkm\n"
-    "(pkm/msg/EndEffectorState: its .msg text and those it uses), channels named as ROS 2\n"
-    "topics (/pkm/ee_state), the same CDR.\n"
-    "A progress line goes to stderr once a second. Ctrl-C / SIGTERM (or --duration) finish the\n"
-    "file. If writing fails (disk full, file-size limit), pkm record stops with an error and\n"
-    "exit 1, and the file is finished with the chunks that fitted (a valid MCAP file).\n"
-    "Cyclic and event topics are read with 'recorder_reader' (best-effort, deep history, no\n"
-    "deadline: matches real-time and lock-step writers alike), state topics with their own\n"
-    "reliable, transient-local reader profile (the current value is recorded at once).\n"
-    "  --out FILE        the MCAP file (created or truncated; exit 1 if it cannot be)\n"
-    "  --duration S      stop after S seconds (default: until Ctrl-C)\n"
-    "  --topics LIST     comma-separated topics (joint_state or pkm/joint_state; see pkm topics)\n"
-    "  --lockstep        the stack runs in lock-step (noted in the file; the readers match\n"
-    "                    either way)\n"
-    "  --domain N, --dds-profiles FILE, --dds-participant P, --discovery-server LIST,\n"
-    "  --ros2-names      as for pkm status\n";
+void declareRecord(CLI::App& c) {
+  cmdline::setProse(
+      c,
+      "Records every pkm topic (or those of --topics) into an MCAP file (https://mcap.dev), the\n"
+      "container Foxglove and rosbag2 read: one omgidl schema per IDL type (the text of\n"
+      "idl/pkm_msgs.idl), one channel per topic named as on the wire, message encoding 'cdr'\n"
+      "(each sample exactly as its writer serialised it, encapsulation header included),\n"
+      "log_time = when pkm record received it, publish_time = the writer's source timestamp\n"
+      "(both ns since the Unix epoch). Uncompressed chunks (128 KiB, or what came in a second),\n"
+      "each with its message indexes; a summary (schemas, channels, statistics, chunk index)\n"
+      "so that readers can seek. With ROS 2 names (--ros2-names, PKM_ROS2_NAMES=1), as rosbag2\n"
+      "records: one ros2msg schema per message of the ROS 2 interface package idl/ros2/pkm\n"
+      "(pkm/msg/EndEffectorState: its .msg text and those it uses), channels named as ROS 2\n"
+      "topics (/pkm/ee_state), the same CDR.\n"
+      "A progress line goes to stderr once a second. Ctrl-C / SIGTERM (or --duration) finish the\n"
+      "file. If writing fails (disk full, file-size limit), pkm record stops with an error and\n"
+      "exit 1, and the file is finished with the chunks that fitted (a valid MCAP file).\n"
+      "Cyclic and event topics are read with 'recorder_reader' (best-effort, deep history, no\n"
+      "deadline: matches real-time and lock-step writers alike), state topics with their own\n"
+      "reliable, transient-local reader profile (the current value is recorded at once).\n");
+  cmdline::value(c, "out", "RUN.mcap",
+                 "the MCAP file (created or truncated; exit 1 if it cannot be)")
+      ->required();
+  cmdline::value(c, "duration", "S", "stop after S seconds")->default_str("until Ctrl-C");
+  cmdline::value(c, "topics", "LIST",
+                 "comma-separated topics (joint_state or pkm/joint_state; see pkm topics)");
+  cmdline::flag(c, "lockstep",
+                "the stack runs in lock-step (noted in the file; the readers match either way)");
+  declareDdsOptions(c);
+}
 
 namespace {
 
@@ -117,9 +119,7 @@ std::string megabytes(std::uint64_t bytes) {
 
 }  // namespace
 
-int runRecord(const std::vector<std::string>& argv) {
-  const Args args(argv, ddsFlags({"lockstep"}), ddsValueOptions({"out", "duration", "topics"}));
-  if (!args.has("out")) throw UsageError("--out FILE is required");
+int runRecord(const Args& args) {
   const std::string out = args.get("out");
   const bool has_duration = args.has("duration");
   const auto duration = secondsOption(args, "duration", 1.0);

@@ -17,25 +17,27 @@
 
 namespace pkm::cli {
 
-extern const char* const kReplayHelp =
-    "usage: pkm replay RUN.mcap [--rate R] [--topics a,b,...] [--wait-readers S] [--lockstep]\n"
-    "                  [--domain N] [--dds-profiles FILE] [--dds-participant PROFILE]\n"
-    "                  [--discovery-server IP:PORT[;IP:PORT]]\n\n"
-    "Republishes the samples of a pkm record file on their topics, byte for byte, spaced as\n"
-    "they were received (log_time), R times as fast, with the topics' own writer profiles\n"
-    "(*_lockstep_writer for the cyclic topics with --lockstep). The whole file is checked first\n"
-    "(MCAP structure, CRCs, indexes, every channel a pkm topic with its omgidl schema, every\n"
-    "sample a valid CDR sample of its type): a truncated, corrupt or foreign file is one line\n"
-    "and exit 1, and nothing is published. Do not replay onto a domain where a stack runs:\n"
-    "its services would take the recorded drive commands, operator commands and trajectories.\n"
-    "  --rate R          speed factor (default 1; 2: twice as fast)\n"
-    "  --topics LIST     only these topics (default: every topic in the file)\n"
-    "  --wait-readers S  before the first sample, wait up to S seconds (default 1) until every\n"
-    "                    replayed topic has a matched reader\n"
-    "  --lockstep        the cyclic topics' lock-step writer profiles\n"
-    "  --domain N, --dds-profiles FILE, --dds-participant P, --discovery-server LIST,\n"
-    "  --ros2-names      as for pkm status (a recording made with or without ROS 2 names\n"
-    "                    replays under either)\n";
+void declareReplay(CLI::App& c) {
+  cmdline::setProse(
+      c,
+      "Republishes the samples of a pkm record file on their topics, byte for byte, spaced as\n"
+      "they were received (log_time), R times as fast, with the topics' own writer profiles\n"
+      "(*_lockstep_writer for the cyclic topics with --lockstep). The whole file is checked first\n"
+      "(MCAP structure, CRCs, indexes, every channel a pkm topic with its omgidl schema, every\n"
+      "sample a valid CDR sample of its type): a truncated, corrupt or foreign file is one line\n"
+      "and exit 1, and nothing is published. Do not replay onto a domain where a stack runs:\n"
+      "its services would take the recorded drive commands, operator commands and trajectories.\n"
+      "A recording made with or without ROS 2 names replays under either.\n");
+  cmdline::positional(c, "recording", "RUN.mcap", "the pkm record file");
+  cmdline::value(c, "rate", "R", "speed factor (2: twice as fast)")->default_str("1");
+  cmdline::value(c, "topics", "LIST", "only these topics")->default_str("every topic in the file");
+  cmdline::value(c, "wait-readers", "S",
+                 "before the first sample, wait up to S seconds until every replayed topic has a "
+                 "matched reader")
+      ->default_str("1");
+  cmdline::flag(c, "lockstep", "the cyclic topics' lock-step writer profiles");
+  declareDdsOptions(c);
+}
 
 namespace {
 
@@ -46,12 +48,9 @@ extern "C" void onReplayStopSignal(int) {
 
 }  // namespace
 
-int runReplay(const std::vector<std::string>& argv_in) {
-  std::vector<std::string> argv = argv_in;
-  const std::set<std::string> values = ddsValueOptions({"rate", "topics", "wait-readers"});
-  const auto words = takePositionals(argv, values);
-  const Args args(argv, ddsFlags({"lockstep"}), values);
-  if (words.size() != 1) throw UsageError("give exactly one recording (RUN.mcap)");
+int runReplay(const Args& args) {
+  if (!args.has("recording")) throw UsageError("give exactly one recording (RUN.mcap)");
+  const std::string file = args.get("recording");
   const double rate = args.number("rate", 1.0);
   if (!(rate > 0.0)) throw UsageError("--rate must be positive");
   const auto wait_readers = secondsOption(args, "wait-readers", 1.0);
@@ -62,7 +61,7 @@ int runReplay(const std::vector<std::string>& argv_in) {
   const bool lockstep = args.has("lockstep");
 
   // Everything is validated before any DDS entity exists.
-  const Recording rec = readRecording(words[0]);
+  const Recording rec = readRecording(file);
   std::vector<const mcap::Message*> order;
   for (const auto& m : rec.file.messages) {
     const TopicInfo* t = rec.topicOf(m.channel_id);
@@ -70,7 +69,7 @@ int runReplay(const std::vector<std::string>& argv_in) {
       order.push_back(&m);
   }
   if (order.empty()) {
-    throw std::runtime_error(words[0] + ": no samples" +
+    throw std::runtime_error(file + ": no samples" +
                              (wanted.empty() ? std::string() : " of the chosen topics"));
   }
   std::stable_sort(order.begin(), order.end(), [](const mcap::Message* a, const mcap::Message* b) {

@@ -15,26 +15,39 @@
 
 namespace pkm::cli {
 
-extern const char* const kSimulateHelp =
-    "usage: pkm simulate --config FILE --initial X,Y,VX,VY --torques CSV --dt DT --out CSV\n"
-    "                    [--duration T] [--substeps K] [--integrator ambient|reduced]\n"
-    "                    [--no-friction] [--plant model|mujoco]\n\n"
-    "Open-loop forward dynamics of the constrained mechanism (paper eq. 7-13) with the drives\n"
-    "of the config (torque limits, friction, rotor inertia), from the end-effector state\n"
-    "X,Y [m], VX,VY [m/s] on the config's working mode.\n"
-    "  --torques CSV   rows t,tau1,..,tau_nu [s, N m], t increasing; each row holds until the\n"
-    "                  next (zero-order hold), zero torque before the first row; an optional\n"
-    "                  header line and lines starting with # are skipped\n"
-    "  --dt DT         control period [s]: the torque is sampled and a row written every DT\n"
-    "  --duration T    simulated time [s] (default: the last row's t)\n"
-    "  --substeps K    RK4 steps per period (default 4)\n"
-    "  --integrator    ambient: RK4 on Theta with projection onto the manifold (default);\n"
-    "                  reduced: RK4 on X (stops near a chain singularity)\n"
-    "  --no-friction   drop the drives' viscous and Coulomb friction\n"
-    "  --plant         model: the project's model of the mechanism (default); mujoco: MuJoCo\n"
-    "                  built from the same config (RK4, 0.1 ms steps, the loops closed by soft\n"
-    "                  equality constraints; --substeps and --integrator do not apply)\n"
-    "  --out CSV       t,x,y,vx,vy,theta1..thetaN,phi1..phiN,kinetic_energy ('-': stdout)\n";
+void declareSimulate(CLI::App& c) {
+  cmdline::setProse(
+      c,
+      "Open-loop forward dynamics of the constrained mechanism (paper eq. 7-13) with the drives\n"
+      "of the config (torque limits, friction, rotor inertia), from the end-effector state\n"
+      "X,Y [m], VX,VY [m/s] on the config's working mode.\n");
+  declareConfig(c);
+  cmdline::value(c, "initial", "X,Y,VX,VY", "the end-effector state at t = 0")->required();
+  cmdline::value(c, "torques", "CSV",
+                 "rows t,tau1,..,tau_nu [s, N m], t increasing; each row holds until the next "
+                 "(zero-order hold), zero torque before the first row; an optional header line "
+                 "and lines starting with # are skipped")
+      ->required();
+  cmdline::value(c, "dt", "DT",
+                 "control period [s]: the torque is sampled and a row written "
+                 "every DT")
+      ->required();
+  cmdline::value(c, "out", "CSV",
+                 "t,x,y,vx,vy,theta1..thetaN,phi1..phiN,kinetic_energy ('-': stdout)")
+      ->required();
+  cmdline::value(c, "duration", "T", "simulated time [s]")->default_str("the last row's t");
+  cmdline::value(c, "substeps", "K", "RK4 steps per period")->default_str("4");
+  cmdline::value(c, "integrator", "ambient|reduced",
+                 "ambient: RK4 on Theta with projection onto the manifold; reduced: RK4 on X "
+                 "(stops near a chain singularity)")
+      ->default_str("ambient");
+  cmdline::flag(c, "no-friction", "drop the drives' viscous and Coulomb friction");
+  cmdline::value(c, "plant", "model|mujoco",
+                 "model: the project's model of the mechanism; mujoco: MuJoCo built from the "
+                 "same config (RK4, 0.1 ms steps, the loops closed by soft equality "
+                 "constraints; --substeps and --integrator do not apply)")
+      ->default_str("model");
+}
 
 namespace {
 
@@ -107,10 +120,7 @@ void writeRow(std::FILE* out, const sim::PlantState& s) {
 
 }  // namespace
 
-int runSimulate(const std::vector<std::string>& argv) {
-  const Args args(
-      argv, {"no-friction"},
-      {"config", "initial", "torques", "dt", "out", "duration", "substeps", "integrator", "plant"});
+int runSimulate(const Args& args) {
   const model::Mechanism m = loadConfig(args);
   const std::vector<double> initial = args.numbers("initial");
   if (initial.size() != 4) throw UsageError("--initial: expected x,y,vx,vy");

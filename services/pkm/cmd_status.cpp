@@ -20,29 +20,33 @@
 
 namespace pkm::cli {
 
-extern const char* const kStatusHelp =
-    "usage: pkm status [--once | --json] [--window S] [--lockstep] [--domain N]\n"
-    "                  [--dds-profiles FILE] [--config FILE]\n"
-    "       pkm status --wait-ready [--timeout S] [--services LIST] [--domain N] ...\n\n"
-    "Subscribes to all nine topics and shows the supervisor's mode and reason, the rate of\n"
-    "every topic measured from the samples received over the last second, the deadline\n"
-    "misses counted by this monitor's readers (the topics' own reader profiles, *_lockstep_*\n"
-    "with --lockstep, which have no deadline), the controller's tracking error, sigma_min of\n"
-    "G^T (supervisor and estimator), the drive states and the gateway's loop latency.\n"
-    "On a terminal it redraws about 5 times a second until Ctrl-C; otherwise it prints a\n"
-    "snapshot every second.\n"
-    "  --once          one snapshot after --window seconds (default 1) of listening\n"
-    "  --json          that snapshot as JSON\n"
-    "  --lockstep      the stack runs in lock-step (reader profiles *_lockstep_reader)\n"
-    "  --wait-ready    exit 0 as soon as the stack is up (every service's writers matched,\n"
-    "                  its command readers matched, a SupervisorState received), 1 with what\n"
-    "                  is missing after --timeout seconds (default 30)\n"
-    "  --services L    with --wait-ready: the services that must be up (default\n"
-    "                  gateway,estimator,controller,supervisor)\n"
-    "  --config FILE   mechanism YAML for the joint names (default $PKM_CONFIG, else the\n"
-    "                  source tree's deploy/config/hkust-rig.yaml)\n"
-    "  --domain N, --dds-profiles FILE, --discovery-server IP:PORT[;IP:PORT], --ros2-names,\n"
-    "  --security DIR, --identity NAME   as for every service\n";
+void declareStatus(CLI::App& c) {
+  cmdline::setSynopsis(c,
+                       "[--once | --json] [--window S] [--lockstep] [options]\n"
+                       "       pkm status --wait-ready [--timeout S] [--services LIST] [options]");
+  cmdline::setProse(
+      c,
+      "Subscribes to all nine topics and shows the supervisor's mode and reason, the rate of\n"
+      "every topic measured from the samples received over the last second, the deadline\n"
+      "misses counted by this monitor's readers (the topics' own reader profiles, *_lockstep_*\n"
+      "with --lockstep, which have no deadline), the controller's tracking error, sigma_min of\n"
+      "G^T (supervisor and estimator), the drive states and the gateway's loop latency.\n"
+      "On a terminal it redraws about 5 times a second until Ctrl-C; otherwise it prints a\n"
+      "snapshot every second.\n");
+  cmdline::flag(c, "once", "one snapshot after --window seconds of listening");
+  cmdline::value(c, "window", "S", "how long --once listens")->default_str("1");
+  declareJson(c, "that snapshot as JSON");
+  cmdline::flag(c, "lockstep", "the stack runs in lock-step (reader profiles *_lockstep_reader)");
+  cmdline::flag(c, "wait-ready",
+                "exit 0 as soon as the stack is up (every service's writers matched, its command "
+                "readers matched, a SupervisorState received), 1 with what is missing after "
+                "--timeout seconds");
+  cmdline::value(c, "timeout", "S", "with --wait-ready: how long to wait")->default_str("30");
+  cmdline::value(c, "services", "LIST", "with --wait-ready: the services that must be up")
+      ->default_str("gateway,estimator,controller,supervisor");
+  declareStackConfig(c, "for the joint names");
+  declareDdsOptions(c);
+}
 
 namespace {
 
@@ -205,9 +209,7 @@ int waitReady(const Args& args) {
 
 }  // namespace
 
-int runStatus(const std::vector<std::string>& argv) {
-  const Args args(argv, ddsFlags({"once", "json", "lockstep", "wait-ready"}),
-                  ddsValueOptions({"window", "config", "timeout", "services"}));
+int runStatus(const Args& args) {
   std::signal(SIGINT, onStatusSignal);
   std::signal(SIGTERM, onStatusSignal);
   if (args.has("wait-ready")) return waitReady(args);

@@ -13,40 +13,37 @@
 
 namespace pkm::cli {
 
-extern const char* const kTopicsHelp =
-    "usage: pkm topics [--live [--duration S]] [--domain N] [--dds-profiles FILE] [--json]\n\n"
-    "The nine pkm topics with their IDL types, writers and readers, nominal rates and the QoS\n"
-    "profiles (deploy/dds/pkm-profiles.xml) their endpoints use (*_lockstep_* for the cyclic\n"
-    "topics under --lockstep).\n"
-    "  --live          instead, listen on the domain for --duration seconds (default 1) and\n"
-    "                  list the participants and the writers / readers they announce\n"
-    "  --domain N      DDS domain id (default $PKM_DDS_DOMAIN, else 0)\n"
-    "  --dds-profiles  Fast DDS XML profiles (default $PKM_DDS_PROFILES, else the source\n"
-    "                  tree's deploy/dds/pkm-profiles.xml)\n"
-    "  --discovery-server IP:PORT[;IP:PORT]  Fast DDS Discovery Server(s) instead of\n"
-    "                  multicast (default $PKM_DISCOVERY_SERVER, else $ROS_DISCOVERY_SERVER)\n"
-    "  --security DIR  DDS Security (deploy/security/make-pki.sh; default $PKM_SECURITY) as\n"
-    "                  --identity NAME (default $PKM_IDENTITY, else operator)\n"
-    "  --ros2-names    ROS 2 names: the topics as rt/pkm/... and the types as\n"
-    "                  pkm::msg::dds_::X_, with --live the stack started so (default\n"
-    "                  $PKM_ROS2_NAMES=1)\n"
-    "  --json          machine-readable output\n";
+void declareTopics(CLI::App& c) {
+  cmdline::setProse(
+      c,
+      "The nine pkm topics with their IDL types, writers and readers, nominal rates and the QoS\n"
+      "profiles (deploy/dds/pkm-profiles.xml) their endpoints use (*_lockstep_* for the cyclic\n"
+      "topics under --lockstep). With --ros2-names, the names as the stack started so uses "
+      "them.\n");
+  cmdline::flag(c, "live",
+                "instead, listen on the domain for --duration seconds and list the participants "
+                "and the writers / readers they announce");
+  cmdline::value(c, "duration", "S", "with --live: how long to listen")->default_str("1");
+  declareJson(c, "machine-readable output");
+  declareDdsOptions(c);
+}
 
-extern const char* const kEchoHelp =
-    "usage: pkm echo TOPIC [--count N] [--timeout S] [--domain N] [--dds-profiles FILE] "
-    "[--json]\n\n"
-    "Subscribes to a pkm topic (joint_state or pkm/joint_state; see pkm topics) and prints\n"
-    "every sample decoded, field by field, until Ctrl-C or --count samples. State topics\n"
-    "(drive_status, trajectory, supervisor_state) are read with their own reliable,\n"
-    "transient-local reader profile, so the current value prints at once; the others with\n"
-    "the best-effort 'monitor_reader' profile, which matches both real-time and lock-step\n"
-    "writers.\n"
-    "  --count N     stop after N samples\n"
-    "  --timeout S   fail (exit 1) if no sample has arrived after S seconds (default: wait)\n"
-    "  --json        one JSON object per line and sample\n"
-    "  --domain N, --dds-profiles FILE, --discovery-server LIST, --ros2-names,\n"
-    "  --security DIR, --identity NAME   as for pkm topics (TOPIC is the pkm name either way:\n"
-    "                ee_state, pkm/ee_state)\n";
+void declareEcho(CLI::App& c) {
+  cmdline::setProse(
+      c,
+      "Subscribes to a pkm topic (joint_state or pkm/joint_state; see pkm topics) and prints\n"
+      "every sample decoded, field by field, until Ctrl-C or --count samples. State topics\n"
+      "(drive_status, trajectory, supervisor_state) are read with their own reliable,\n"
+      "transient-local reader profile, so the current value prints at once; the others with\n"
+      "the best-effort 'monitor_reader' profile, which matches both real-time and lock-step\n"
+      "writers. TOPIC is the pkm name with --ros2-names too (ee_state, pkm/ee_state).\n");
+  cmdline::positional(c, "topic", "TOPIC", "the topic (see pkm topics)");
+  cmdline::value(c, "count", "N", "stop after N samples");
+  cmdline::value(c, "timeout", "S", "fail (exit 1) if no sample has arrived after S seconds")
+      ->default_str("wait");
+  declareJson(c, "one JSON object per line and sample");
+  declareDdsOptions(c);
+}
 
 namespace {
 
@@ -57,8 +54,7 @@ extern "C" void onStopSignal(int) {
 
 }  // namespace
 
-int runTopics(const std::vector<std::string>& argv) {
-  const Args args(argv, ddsFlags({"json", "live"}), ddsValueOptions({"duration"}));
+int runTopics(const Args& args) {
   const bool json = args.has("json");
   if (!args.has("live")) {
     if (args.has("duration")) throw UsageError("--duration needs --live");
@@ -138,13 +134,9 @@ int runTopics(const std::vector<std::string>& argv) {
   return 0;
 }
 
-int runEcho(const std::vector<std::string>& argv_in) {
-  std::vector<std::string> argv = argv_in;
-  const std::set<std::string> values = ddsValueOptions({"count", "timeout"});
-  const auto words = takePositionals(argv, values);
-  const Args args(argv, ddsFlags({"json"}), values);
-  if (words.size() != 1) throw UsageError("give exactly one TOPIC (see pkm topics)");
-  const TopicInfo& topic = findTopic(words[0]);
+int runEcho(const Args& args) {
+  if (!args.has("topic")) throw UsageError("give exactly one TOPIC (see pkm topics)");
+  const TopicInfo& topic = findTopic(args.get("topic"));
   long long count = 0;
   if (args.has("count")) {
     const double c = args.number("count");

@@ -20,37 +20,57 @@
 
 namespace pkm::cli {
 
-extern const char* const kTrackHelp =
-    "usage: pkm track --config FILE [--controller kinematic|pd|computed-torque[,...]]\n"
-    "                 [--compare] [--trajectory circle|move|hold] [--center X,Y]\n"
-    "                 [--radius R] [--frequency F] [--ramp S] [--from X,Y] [--to X,Y]\n"
-    "                 [--move-time S] [--duration T] [--latency N] [--noise RAD]\n"
-    "                 [--no-quantise] [--seed S] [--plant model|mujoco] [--json]\n"
-    "                 [--plot out.png] [--csv out.csv]\n\n"
-    "Closed-loop tracking against the simulated plant (libs/sim: constrained dynamics, drive\n"
-    "friction and torque limits, quantised encoders), in one process. Each period of the\n"
-    "config's controller section (default 1 ms): read the encoders, G~ forward kinematics\n"
-    "from the last estimate, the controller, the torque distribution (preload, limits); the\n"
-    "torque is applied --latency periods later (default 1, as in the DDS stack) and held.\n"
-    "Gains come from the config's controller: section (defaults when absent).\n"
-    "  --controller    kinematic (paper §4.1, minimal-norm joint displacement), pd (Fig. 9,\n"
-    "                  per-joint PD to IK references), computed-torque (eq. 15-16); a comma\n"
-    "                  list runs each (default computed-torque)\n"
-    "  --compare       the paper's Fig. 11: kinematic and computed-torque\n"
-    "  --trajectory    circle (default): --center (0.30,0.0), --radius (0.08 m),\n"
-    "                  --frequency (1 Hz), ramped in and out over --ramp (0.5 s);\n"
-    "                  move: minimum-jerk --from (centre + (radius, 0)) --to X,Y in\n"
-    "                  --move-time (1 s); hold: at --from\n"
-    "  --duration T    simulated time (default 5 s; the circle ramps out at its end)\n"
-    "  --noise RAD     Gaussian encoder noise before quantisation (default 0), seeded by\n"
-    "                  --seed (default 1)\n"
-    "  --no-quantise   ideal encoders\n"
-    "  --plant         model: the project's model of the mechanism (default); mujoco: MuJoCo\n"
-    "                  built from the same config (an independent plant)\n"
-    "  --json          {\"rms_error\", \"max_error\" (m), \"peak_torque\" (N m per drive), ...};\n"
-    "                  with several controllers {\"runs\": [...]}\n"
-    "  --plot FILE     PNG of the tracking error |X_d - X| over time, one trace per controller\n"
-    "  --csv FILE      the traces: controller,t,x_d,y_d,x,y,error,tau1..tau_nu,status\n";
+void declareTrack(CLI::App& c) {
+  cmdline::setProse(
+      c,
+      "Closed-loop tracking against the simulated plant (libs/sim: constrained dynamics, drive\n"
+      "friction and torque limits, quantised encoders), in one process. Each period of the\n"
+      "config's controller section (default 1 ms): read the encoders, G~ forward kinematics\n"
+      "from the last estimate, the controller, the torque distribution (preload, limits); the\n"
+      "torque is applied --latency periods later (default 1, as in the DDS stack) and held.\n"
+      "Gains come from the config's controller: section (defaults when absent).\n");
+  declareConfig(c);
+  cmdline::value(c, "controller", "KIND[,...]",
+                 "kinematic (paper §4.1, minimal-norm joint displacement), pd (Fig. 9, per-joint "
+                 "PD to IK references), computed-torque (eq. 15-16); a comma list runs each")
+      ->default_str("computed-torque");
+  cmdline::flag(c, "compare", "the paper's Fig. 11: kinematic and computed-torque");
+  cmdline::value(c, "trajectory", "circle|move|hold",
+                 "circle: --center, --radius, --frequency, ramped in and out over --ramp; "
+                 "move: minimum-jerk --from --to in --move-time; hold: at --from")
+      ->default_str("circle");
+  cmdline::value(c, "center", "X,Y", "the circle's centre [m]")->default_str("0.30,0.0");
+  cmdline::value(c, "radius", "R", "the circle's radius [m]")->default_str("0.08");
+  cmdline::value(c, "frequency", "F", "the circle's frequency [Hz]")->default_str("1");
+  cmdline::value(c, "ramp", "S", "the circle's ramp in and out [s]")->default_str("0.5");
+  cmdline::value(c, "from", "X,Y", "the move's start, the hold's point [m]")
+      ->default_str("centre + (radius, 0)");
+  cmdline::value(c, "to", "X,Y", "the move's end [m]");
+  cmdline::value(c, "move-time", "S", "the move's duration [s]")->default_str("1");
+  cmdline::value(c, "duration", "T", "simulated time [s] (the circle ramps out at its end)")
+      ->default_str("5");
+  cmdline::value(c, "latency", "N", "periods from a measurement to its torque, 0..10")
+      ->default_str("1");
+  cmdline::value(c, "noise", "RAD",
+                 "Gaussian encoder noise before quantisation, seeded by "
+                 "--seed")
+      ->default_str("0");
+  cmdline::value(c, "seed", "S", "the noise's seed")->default_str("1");
+  cmdline::flag(c, "no-quantise", "ideal encoders");
+  cmdline::value(c, "plant", "model|mujoco",
+                 "model: the project's model of the mechanism; mujoco: MuJoCo built from the "
+                 "same config (an independent plant)")
+      ->default_str("model");
+  declareJson(c,
+              "{\"rms_error\", \"max_error\" (m), \"peak_torque\" (N m per drive), ...}; "
+              "with several controllers {\"runs\": [...]}");
+  cmdline::value(c, "plot", "FILE",
+                 "PNG of the tracking error |X_d - X| over time, one trace "
+                 "per controller");
+  cmdline::value(c, "csv", "FILE",
+                 "the traces: controller,t,x_d,y_d,x,y,error,tau1..tau_nu,"
+                 "status");
+}
 
 namespace {
 
@@ -184,11 +204,7 @@ void writePlot(const std::string& path, const std::vector<ctl::ClosedLoopResult>
 
 }  // namespace
 
-int runTrack(const std::vector<std::string>& argv) {
-  const Args args(
-      argv, {"json", "compare", "no-quantise"},
-      {"config", "controller", "trajectory", "center", "radius", "frequency", "ramp", "from", "to",
-       "move-time", "duration", "latency", "noise", "seed", "plot", "csv", "plant"});
+int runTrack(const Args& args) {
   const model::Mechanism m = loadConfig(args);
   const ctl::ControllerConfig cfg = ctl::loadControllerConfig(args.get("config"), m);
 

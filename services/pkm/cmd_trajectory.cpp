@@ -15,42 +15,52 @@
 
 namespace pkm::cli {
 
-#define PKM_TRAJECTORY_OPTIONS                                                                  \
-  "\nThe trajectory gets a fresh non-zero id (one above any id the supervisor or controller\n"  \
-  "has shown) and goes out on pkm/trajectory (reliable, transient-local). pkm prints the\n"     \
-  "supervisor's verdict (SupervisorState accepted_trajectory / rejected_trajectory == id):\n"   \
-  "exit 0 if accepted, 1 with the supervisor's reason if rejected. If a controller is\n"        \
-  "matched by then, pkm also waits until it reports the trajectory in ControllerStatus.\n"      \
-  "  --wait          first wait for the controller (its ControllerStatus writer), then\n"       \
-  "                  until the trajectory has finished (the controller moves on,\n"             \
-  "                  or --duration of gateway time has passed) and print the tracking error\n"  \
-  "                  (RMS and max of |(error_x, error_y)| over its ControllerStatus samples)\n" \
-  "  --timeout S     seconds to wait for the supervisor, its verdict and the controller\n"      \
-  "                  (default 5; --wait allows 3 x duration + S of wall time on top)\n"         \
-  "  --domain N      DDS domain id (default $PKM_DDS_DOMAIN, else 0)\n"                         \
-  "  --dds-profiles  Fast DDS XML profiles (default $PKM_DDS_PROFILES, else the source\n"       \
-  "                  tree's deploy/dds/pkm-profiles.xml)\n"                                     \
-  "  --discovery-server IP:PORT[;IP:PORT]  Fast DDS Discovery Server(s) instead of\n"           \
-  "                  multicast (default $PKM_DISCOVERY_SERVER, else $ROS_DISCOVERY_SERVER)\n"   \
-  "  --security DIR  DDS Security (deploy/security/make-pki.sh; default $PKM_SECURITY) as\n"    \
-  "                  --identity NAME (default $PKM_IDENTITY, else operator)\n"                  \
-  "  --ros2-names    ROS 2 topic and type names, as the stack's (default $PKM_ROS2_NAMES=1)\n"  \
-  "  --json          machine-readable result\n"
+namespace {
 
-extern const char* const kMoveHelp =
-    "usage: pkm move --x X --y Y [--duration T] [--wait] [--timeout S] [--domain N]\n"
-    "                [--dds-profiles FILE] [--json]\n\n"
-    "Point-to-point move of the end effector to (X, Y) [m] in T seconds (default "
-    "2).\n" PKM_TRAJECTORY_OPTIONS;
+void declareTrajectory(CLI::App& c, const std::string& what) {
+  cmdline::setProse(
+      c,
+      what +
+          "\nThe trajectory gets a fresh non-zero id (one above any id the supervisor or "
+          "controller\n"
+          "has shown) and goes out on pkm/trajectory (reliable, transient-local). pkm prints the\n"
+          "supervisor's verdict (SupervisorState accepted_trajectory / rejected_trajectory == "
+          "id):\n"
+          "exit 0 if accepted, 1 with the supervisor's reason if rejected. If a controller is\n"
+          "matched by then, pkm also waits until it reports the trajectory in ControllerStatus.\n");
+  cmdline::flag(c, "wait",
+                "first wait for the controller (its ControllerStatus writer), then until the "
+                "trajectory has finished (the controller moves on, or --duration of gateway time "
+                "has passed) and print the tracking error (RMS and max of |(error_x, error_y)| "
+                "over its ControllerStatus samples)");
+  cmdline::value(c, "timeout", "S",
+                 "seconds to wait for the supervisor, its verdict and the controller (--wait "
+                 "allows 3 x duration + S of wall time on top)")
+      ->default_str("5");
+  declareJson(c, "machine-readable result");
+  declareDdsOptions(c);
+}
 
-extern const char* const kCircleHelp =
-    "usage: pkm circle --center X,Y --radius R --frequency F [--duration T] [--wait]\n"
-    "                  [--timeout S] [--domain N] [--dds-profiles FILE] [--json]\n\n"
-    "Circle of radius R [m] about (X, Y) [m] at F revolutions per second, for T seconds\n"
-    "(default 0: until another trajectory replaces it; --wait needs T > "
-    "0).\n" PKM_TRAJECTORY_OPTIONS;
+}  // namespace
 
-#undef PKM_TRAJECTORY_OPTIONS
+void declareMove(CLI::App& c) {
+  cmdline::value(c, "x", "X", "the end point's x [m]")->required();
+  cmdline::value(c, "y", "Y", "the end point's y [m]")->required();
+  cmdline::value(c, "duration", "T", "the move's duration [s]")->default_str("2");
+  declareTrajectory(c, "Point-to-point move of the end effector to (X, Y) [m] in T seconds.\n");
+}
+
+void declareCircle(CLI::App& c) {
+  cmdline::value(c, "center", "X,Y", "the centre [m]")->required();
+  cmdline::value(c, "radius", "R", "the radius [m]")->required();
+  cmdline::value(c, "frequency", "F", "revolutions per second")->required();
+  cmdline::value(c, "duration", "T",
+                 "how long [s]; 0: until another trajectory replaces it (--wait needs T > 0)")
+      ->default_str("0");
+  declareTrajectory(c,
+                    "Circle of radius R [m] about (X, Y) [m] at F revolutions per second, for T "
+                    "seconds.\n");
+}
 
 namespace {
 
@@ -190,9 +200,7 @@ double positive(const Args& args, const std::string& key) {
 
 }  // namespace
 
-int runMove(const std::vector<std::string>& argv) {
-  const Args args(argv, ddsFlags({"json", "wait"}),
-                  ddsValueOptions({"x", "y", "duration", "timeout"}));
+int runMove(const Args& args) {
   msg::Trajectory t;
   t.kind(msg::TRAJECTORY_POINT_TO_POINT);
   t.center_x(args.number("x"));
@@ -201,9 +209,7 @@ int runMove(const std::vector<std::string>& argv) {
   return runTrajectory(args, t);
 }
 
-int runCircle(const std::vector<std::string>& argv) {
-  const Args args(argv, ddsFlags({"json", "wait"}),
-                  ddsValueOptions({"center", "radius", "frequency", "duration", "timeout"}));
+int runCircle(const Args& args) {
   const std::vector<double> c = args.numbers("center");
   if (c.size() != 2) throw UsageError("--center needs X,Y");
   msg::Trajectory t;

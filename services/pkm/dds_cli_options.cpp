@@ -8,22 +8,47 @@
 
 #include "dds_fastdds_workaround.hpp"
 #include "pkm/dds/security.hpp"
+#include "service_main.hpp"
 
 namespace pkm::cli {
 
-std::set<std::string> ddsValueOptions(std::set<std::string> more) {
-  more.insert("domain");
-  more.insert("dds-profiles");
-  more.insert("discovery-server");
-  more.insert("security");
-  more.insert("identity");
-  return more;
+void declareDdsOptions(CLI::App& c) {
+  const std::string group = "DDS options (as for every service, services/README.md)";
+  cmdline::value(c, "domain", "N", "DDS domain id 0..232")
+      ->envname("PKM_DDS_DOMAIN")
+      ->default_str("0")
+      ->check(cmdline::integerIn(0, 232, "a DDS domain id 0..232"))
+      ->group(group);
+  cmdline::value(c, "dds-profiles", "FILE", "Fast DDS XML profiles")
+      ->envname("PKM_DDS_PROFILES")
+      ->default_str("the source tree's deploy/dds/pkm-profiles.xml")
+      ->group(group);
+  cmdline::value(c, "discovery-server", "IP:PORT[;IP:PORT]",
+                 "Fast DDS Discovery Server(s) instead of multicast")
+      ->envname("PKM_DISCOVERY_SERVER")
+      ->default_str("$ROS_DISCOVERY_SERVER")
+      ->check(svc::discoveryServerList())
+      ->group(group);
+  cmdline::value(c, "security", "DIR",
+                 "DDS Security from a deploy/security/make-pki.sh directory; none: unsecured")
+      ->envname("PKM_SECURITY")
+      ->group(group);
+  cmdline::value(c, "identity", "NAME", "the DDS Security identity in it")
+      ->envname("PKM_IDENTITY")
+      ->default_str("operator")
+      ->group(group);
+  cmdline::flag(c, "ros2-names",
+                "ROS 2 names: topics rt/pkm/..., types pkm::msg::dds_::X_, as the stack's (also "
+                "$PKM_ROS2_NAMES=1)")
+      ->group(group);
+  cmdline::flag(c, "dds-statistics", "Fast DDS statistics writers (also $PKM_DDS_STATISTICS=1)")
+      ->group(group);
 }
 
-std::set<std::string> ddsFlags(std::set<std::string> more) {
-  more.insert("ros2-names");
-  more.insert("dds-statistics");
-  return more;
+void declareStackConfig(CLI::App& c, const std::string& what) {
+  cmdline::value(c, "config", "FILE", "mechanism YAML " + what)
+      ->envname("PKM_CONFIG")
+      ->default_str("the source tree's deploy/config/hkust-rig.yaml");
 }
 
 bool ddsRos2Names(const Args& args) {
@@ -35,20 +60,8 @@ bool ddsRos2Names(const Args& args) {
 }
 
 int ddsDomain(const Args& args) {
-  std::string text;
-  if (args.has("domain")) {
-    text = args.get("domain");
-  } else if (const char* env = std::getenv("PKM_DDS_DOMAIN"); env != nullptr && *env != '\0') {
-    text = env;
-  } else {
-    return 0;
-  }
-  char* end = nullptr;
-  const long d = std::strtol(text.c_str(), &end, 10);
-  if (text.empty() || *end != '\0' || d < 0 || d > 232) {
-    throw UsageError("--domain: '" + text + "' is not a DDS domain id 0..232");
-  }
-  return static_cast<int>(d);
+  // --domain or $PKM_DDS_DOMAIN, checked 0..232 by its validator.
+  return args.has("domain") ? std::stoi(args.get("domain")) : 0;
 }
 
 std::string ddsProfiles(const Args& args) {
@@ -60,10 +73,12 @@ std::string ddsProfiles(const Args& args) {
 }
 
 std::string ddsDiscoveryServers(const Args& args) {
-  std::string source = "--discovery-server";
-  const std::string text = args.has("discovery-server") ? args.get("discovery-server")
-                                                        : dds::defaultDiscoveryServers(&source);
-  if (args.has("discovery-server") || !text.empty()) {
+  // --discovery-server or $PKM_DISCOVERY_SERVER (checked by its validator), else
+  // $ROS_DISCOVERY_SERVER.
+  if (args.has("discovery-server")) return args.get("discovery-server");
+  std::string source;
+  const std::string text = dds::defaultDiscoveryServers(&source);
+  if (!text.empty()) {
     try {
       dds::parseDiscoveryServers(text, source);
     } catch (const dds::DdsError& e) {
@@ -106,14 +121,7 @@ std::string ddsSecurity(const Args& args) {
 }
 
 std::string configFile(const Args& args) {
-  std::string file;
-  if (args.has("config")) {
-    file = args.get("config");
-  } else if (const char* env = std::getenv("PKM_CONFIG"); env != nullptr && *env != '\0') {
-    file = env;
-  } else {
-    file = PKM_DEFAULT_CONFIG;
-  }
+  const std::string file = args.get("config", PKM_DEFAULT_CONFIG);  // or $PKM_CONFIG
   std::error_code ec;
   const auto abs = std::filesystem::absolute(file, ec);
   return ec ? file : abs.string();
@@ -123,26 +131,6 @@ std::chrono::milliseconds secondsOption(const Args& args, const std::string& key
   const double s = args.number(key, fallback);
   if (!(s > 0.0) || s > 1e6) throw UsageError("--" + key + " must be a positive number of seconds");
   return std::chrono::milliseconds(static_cast<long long>(s * 1000.0 + 0.5));
-}
-
-std::vector<std::string> takePositionals(std::vector<std::string>& argv,
-                                         const std::set<std::string>& value_options) {
-  std::vector<std::string> words;
-  std::vector<std::string> rest;
-  for (std::size_t i = 0; i < argv.size(); ++i) {
-    const std::string& a = argv[i];
-    if (a.rfind("--", 0) != 0) {
-      words.push_back(a);
-      continue;
-    }
-    rest.push_back(a);
-    if (a.find('=') == std::string::npos && value_options.contains(a.substr(2)) &&
-        i + 1 < argv.size()) {
-      rest.push_back(argv[++i]);
-    }
-  }
-  argv = rest;
-  return words;
 }
 
 }  // namespace pkm::cli

@@ -3,20 +3,24 @@
 // --domain N, --dds-profiles FILE, --lockstep, and the default mechanism config.
 
 #include <chrono>
-#include <set>
 #include <string>
 #include <vector>
+
+#include <CLI/CLI.hpp>
 
 #include "cli_args.hpp"
 #include "pkm/dds/participant.hpp"
 
 namespace pkm::cli {
 
-/// Value options of every DDS subcommand: domain, dds-profiles, discovery-server.
-std::set<std::string> ddsValueOptions(std::set<std::string> more = {});
+/// The options every DDS subcommand shares with the services, in their own help group: --domain
+/// N, --dds-profiles FILE, --discovery-server LIST, --security DIR, --identity NAME (each with
+/// its environment variable), --ros2-names, --dds-statistics.
+void declareDdsOptions(CLI::App& c);
 
-/// Flags of every DDS subcommand: ros2-names, dds-statistics.
-std::set<std::string> ddsFlags(std::set<std::string> more = {});
+/// --config FILE for what the command needs of the mechanism (`what`), default $PKM_CONFIG,
+/// else the source tree's deploy/config/hkust-rig.yaml.
+void declareStackConfig(CLI::App& c, const std::string& what);
 
 /// --ros2-names, else $PKM_ROS2_NAMES (1 on, 0 off; anything else is a UsageError).
 bool ddsRos2Names(const Args& args);
@@ -47,10 +51,5 @@ std::string configFile(const Args& args);
 
 /// A positive number of seconds from --key (UsageError when not positive).
 std::chrono::milliseconds secondsOption(const Args& args, const std::string& key, double fallback);
-
-/// Removes the positional words (e.g. `launch sim`, `echo TOPIC`) from argv and returns them;
-/// the values of value_options are not positional.
-std::vector<std::string> takePositionals(std::vector<std::string>& argv,
-                                         const std::set<std::string>& value_options);
 
 }  // namespace pkm::cli

@@ -4,88 +4,92 @@
 #include <string>
 #include <vector>
 
+#include <CLI/CLI.hpp>
+
 #include "cli_common.hpp"
+#include "pkm/cmdline/cmdline.hpp"
 #include "pkm/model/config_loader.hpp"
 
 namespace pkm::cli {
 
-int runIk(const std::vector<std::string>& argv);
-int runFk(const std::vector<std::string>& argv);
-int runAtlas(const std::vector<std::string>& argv);
-int runDynamics(const std::vector<std::string>& argv);
-int runSimulate(const std::vector<std::string>& argv);
-int runTrack(const std::vector<std::string>& argv);
-extern const char* const kIkHelp;
-extern const char* const kFkHelp;
-extern const char* const kAtlasHelp;
-extern const char* const kDynamicsHelp;
-extern const char* const kSimulateHelp;
-extern const char* const kTrackHelp;
+void declareIk(CLI::App& c);
+int runIk(const Args& args);
+void declareFk(CLI::App& c);
+int runFk(const Args& args);
+void declareAtlas(CLI::App& c);
+int runAtlas(const Args& args);
+void declareDynamics(CLI::App& c);
+int runDynamics(const Args& args);
+void declareSimulate(CLI::App& c);
+int runSimulate(const Args& args);
+void declareTrack(CLI::App& c);
+int runTrack(const Args& args);
 
 // The stack's commands over DDS (cmd_topics, cmd_status, cmd_operator, cmd_trajectory,
 // cmd_launch).
-int runTopics(const std::vector<std::string>& argv);
-int runEcho(const std::vector<std::string>& argv);
-int runStatus(const std::vector<std::string>& argv);
-int runEnable(const std::vector<std::string>& argv);
-int runHold(const std::vector<std::string>& argv);
-int runEstop(const std::vector<std::string>& argv);
-int runReset(const std::vector<std::string>& argv);
-int runFault(const std::vector<std::string>& argv);
-int runMove(const std::vector<std::string>& argv);
-int runCircle(const std::vector<std::string>& argv);
-int runLaunch(const std::vector<std::string>& argv);
-int runRecord(const std::vector<std::string>& argv);
-int runReplay(const std::vector<std::string>& argv);
-int runPlot(const std::vector<std::string>& argv);
-extern const char* const kTopicsHelp;
-extern const char* const kEchoHelp;
-extern const char* const kStatusHelp;
-extern const char* const kEnableHelp;
-extern const char* const kHoldHelp;
-extern const char* const kEstopHelp;
-extern const char* const kResetHelp;
-extern const char* const kFaultHelp;
-extern const char* const kMoveHelp;
-extern const char* const kCircleHelp;
-extern const char* const kLaunchHelp;
-extern const char* const kRecordHelp;
-extern const char* const kReplayHelp;
-extern const char* const kPlotHelp;
+void declareTopics(CLI::App& c);
+int runTopics(const Args& args);
+void declareEcho(CLI::App& c);
+int runEcho(const Args& args);
+void declareStatus(CLI::App& c);
+int runStatus(const Args& args);
+void declareEnable(CLI::App& c);
+int runEnable(const Args& args);
+void declareHold(CLI::App& c);
+int runHold(const Args& args);
+void declareEstop(CLI::App& c);
+int runEstop(const Args& args);
+void declareReset(CLI::App& c);
+int runReset(const Args& args);
+void declareFault(CLI::App& c);
+int runFault(const Args& args);
+void declareMove(CLI::App& c);
+int runMove(const Args& args);
+void declareCircle(CLI::App& c);
+int runCircle(const Args& args);
+void declareLaunch(CLI::App& c);
+int runLaunch(const Args& args);
+void declareRecord(CLI::App& c);
+int runRecord(const Args& args);
+void declareReplay(CLI::App& c);
+int runReplay(const Args& args);
+void declarePlot(CLI::App& c);
+int runPlot(const Args& args);
 
 const std::vector<Command>& commands() {
   static const std::vector<Command> list = {
-      {"ik", "inverse kinematics, G^T, G~ and conditioning at a point", kIkHelp, runIk},
-      {"fk", "forward kinematics from actuator angles (all solutions)", kFkHelp, runFk},
-      {"atlas", "singularity atlas: singular curves, pleats, umbrellas, plots", kAtlasHelp,
+      {"ik", "inverse kinematics, G^T, G~ and conditioning at a point", declareIk, runIk},
+      {"fk", "forward kinematics from actuator angles (all solutions)", declareFk, runFk},
+      {"atlas", "singularity atlas: singular curves, pleats, umbrellas, plots", declareAtlas,
        runAtlas},
-      {"dynamics", "constrained dynamics at a state: X_dd, Theta_dd, lambda, M, P_w", kDynamicsHelp,
-       runDynamics},
-      {"simulate", "open-loop forward dynamics for given actuator torques (CSV)", kSimulateHelp,
+      {"dynamics", "constrained dynamics at a state: X_dd, Theta_dd, lambda, M, P_w",
+       declareDynamics, runDynamics},
+      {"simulate", "open-loop forward dynamics for given actuator torques (CSV)", declareSimulate,
        runSimulate},
-      {"track", "closed-loop tracking against the simulator (Fig. 11: --compare)", kTrackHelp,
+      {"track", "closed-loop tracking against the simulator (Fig. 11: --compare)", declareTrack,
        runTrack},
-      {"launch", "start the stack's processes (sim), optionally run the demo", kLaunchHelp,
+      {"launch", "start the stack's processes (sim), optionally run the demo", declareLaunch,
        runLaunch},
-      {"status", "live view of the running stack: mode, rates, errors, latency", kStatusHelp,
+      {"status", "live view of the running stack: mode, rates, errors, latency", declareStatus,
        runStatus},
       {"topics", "the pkm topics, types and QoS profiles; --live: what is on the domain",
-       kTopicsHelp, runTopics},
-      {"echo", "print the decoded samples of a pkm topic", kEchoHelp, runEcho},
-      {"record", "record the pkm topics into an MCAP file (Foxglove, rosbag2)", kRecordHelp,
+       declareTopics, runTopics},
+      {"echo", "print the decoded samples of a pkm topic", declareEcho, runEcho},
+      {"record", "record the pkm topics into an MCAP file (Foxglove, rosbag2)", declareRecord,
        runRecord},
-      {"replay", "republish a pkm record file with its recorded timing", kReplayHelp, runReplay},
-      {"plot", "PNGs of a pkm record file: tracking error, sigma_min, torques, latency", kPlotHelp,
-       runPlot},
-      {"enable", "operator: enable the drives (supervisor operational: READY)", kEnableHelp,
+      {"replay", "republish a pkm record file with its recorded timing", declareReplay, runReplay},
+      {"plot", "PNGs of a pkm record file: tracking error, sigma_min, torques, latency",
+       declarePlot, runPlot},
+      {"enable", "operator: enable the drives (supervisor operational: READY)", declareEnable,
        runEnable},
-      {"hold", "operator: hold position (supervisor -> HOLD)", kHoldHelp, runHold},
-      {"estop", "operator: emergency stop (supervisor -> ESTOP)", kEstopHelp, runEstop},
-      {"reset", "operator: reset after ESTOP / FAULT", kResetHelp, runReset},
-      {"fault", "operator: mark a drive faulted (degraded mode) or clear it", kFaultHelp, runFault},
-      {"move", "send a point-to-point trajectory and wait for the supervisor's verdict", kMoveHelp,
-       runMove},
-      {"circle", "send a circle trajectory and wait for the supervisor's verdict", kCircleHelp,
+      {"hold", "operator: hold position (supervisor -> HOLD)", declareHold, runHold},
+      {"estop", "operator: emergency stop (supervisor -> ESTOP)", declareEstop, runEstop},
+      {"reset", "operator: reset after ESTOP / FAULT", declareReset, runReset},
+      {"fault", "operator: mark a drive faulted (degraded mode) or clear it", declareFault,
+       runFault},
+      {"move", "send a point-to-point trajectory and wait for the supervisor's verdict",
+       declareMove, runMove},
+      {"circle", "send a circle trajectory and wait for the supervisor's verdict", declareCircle,
        runCircle},
   };
   return list;
@@ -93,47 +97,48 @@ const std::vector<Command>& commands() {
 
 }  // namespace pkm::cli
 
-namespace {
-
-void printUsage(std::ostream& out) {
-  out << "usage: pkm COMMAND [OPTIONS]   (pkm COMMAND --help for a command's options)\n\n"
-         "commands:\n";
-  for (const auto& c : pkm::cli::commands()) {
-    out << "  " << c.name << std::string(12 - std::string(c.name).size(), ' ') << c.summary << "\n";
-  }
-}
-
-}  // namespace
-
 int main(int argc, char** argv) {
-  std::vector<std::string> args(argv + 1, argv + argc);
+  namespace cmdline = pkm::cmdline;
+  const std::vector<std::string> args(argv + 1, argv + argc);
+  // One CLI11 parser: every command a subcommand, its options and help declared in its file.
+  CLI::App app;
+  cmdline::setUp(app, "pkm", "", "",
+                 "COMMAND [OPTIONS]   (pkm COMMAND --help for a command's options)");
+  app.require_subcommand(0, 1);  // a later word that names a command is just a word
+  const pkm::cli::Command* command = nullptr;
+  CLI::App* sub = nullptr;
+  for (const auto& c : pkm::cli::commands()) {
+    CLI::App* s = cmdline::subcommand(app, c.name, c.summary);
+    c.declare(*s);
+    if (!args.empty() && args[0] == c.name) {
+      command = &c;
+      sub = s;
+    }
+  }
   if (args.empty() || args[0] == "--help" || args[0] == "-h" || args[0] == "help") {
-    printUsage(std::cout);
+    std::cout << cmdline::help(app);
     return args.empty() ? 2 : 0;
   }
-  const std::string name = args[0];
-  args.erase(args.begin());
-  for (const auto& c : pkm::cli::commands()) {
-    if (name != c.name) continue;
-    for (const auto& a : args) {
-      if (a == "--help" || a == "-h") {
-        std::cout << c.help;
-        return 0;
-      }
-    }
-    try {
-      return c.run(args);
-    } catch (const pkm::cli::UsageError& e) {
-      std::cerr << "pkm " << name << ": " << e.what() << " (see pkm " << name << " --help)\n";
-      return 2;
-    } catch (const pkm::model::ConfigError& e) {
-      std::cerr << "pkm " << name << ": config error: " << e.what() << "\n";
-      return 1;
-    } catch (const std::exception& e) {
-      std::cerr << "pkm " << name << ": error: " << e.what() << "\n";
-      return 1;
-    }
+  if (command == nullptr) {
+    std::cerr << "pkm: unknown command '" << args[0] << "' (see pkm --help)\n";
+    return 2;
   }
-  std::cerr << "pkm: unknown command '" << name << "' (see pkm --help)\n";
-  return 2;
+  const std::string name = command->name;
+  if (cmdline::helpWanted(args)) {  // --help anywhere wins
+    std::cout << cmdline::help(*sub);
+    return 0;
+  }
+  try {
+    cmdline::parse(app, args);
+    return command->run(pkm::cli::Args(*sub));
+  } catch (const pkm::cli::UsageError& e) {
+    std::cerr << "pkm " << name << ": " << e.what() << " (see pkm " << name << " --help)\n";
+    return 2;
+  } catch (const pkm::model::ConfigError& e) {
+    std::cerr << "pkm " << name << ": config error: " << e.what() << "\n";
+    return 1;
+  } catch (const std::exception& e) {
+    std::cerr << "pkm " << name << ": error: " << e.what() << "\n";
+    return 1;
+  }
 }

@@ -17,13 +17,14 @@ const pkm::svc::ServiceHelp kHelp{
     "the plant simulator behind the gateway's topics: drive_command, operator_command\n"
     "and supervisor_state in; joint_state and drive_status out",
     "",
-    "  --plant model|mujoco   the plant: the project's model of the mechanism (default) or\n"
-    "                         MuJoCo built from the same config\n"};
+    {{"plant", "model|mujoco",
+      "the plant: the project's model of the mechanism (default) or MuJoCo built from the same "
+      "config"}}};
 }  // namespace
 
 int main(int argc, char** argv) {
   return pkm::svc::runService(
-      "pkm-sim-gateway", kHelp, argc, argv, {"plant"}, [](const pkm::svc::ServiceArgs& a) {
+      "pkm-sim-gateway", kHelp, argc, argv, [](const pkm::svc::ServiceArgs& a) {
         pkm::sim::PlantKind kind = pkm::sim::PlantKind::kModel;
         if (const auto it = a.extra.find("plant"); it != a.extra.end()) {
           try {

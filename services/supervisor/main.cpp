@@ -10,11 +10,12 @@ namespace {
 const pkm::svc::ServiceHelp kHelp{
     "singularity supervisor, modes and trajectory checks: supervisor_state and\n"
     "singularity out",
-    "", ""};
+    "",
+    {}};
 }  // namespace
 
 int main(int argc, char** argv) {
-  return pkm::svc::runService("pkm-supervisor", kHelp, argc, argv, {},
+  return pkm::svc::runService("pkm-supervisor", kHelp, argc, argv,
                               [](const pkm::svc::ServiceArgs& a) {
                                 const auto mechanism = pkm::model::loadMechanism(a.config);
                                 pkm::svc::SupervisorNode node(mechanism, a.config, a);

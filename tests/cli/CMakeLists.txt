@@ -40,7 +40,12 @@ endif()
 add_dependencies(test_usage pkm ${pkm_usage_binaries})
 gtest_discover_tests(test_usage PROPERTIES LABELS cli)
 
-# pkm's option parser (cli_args, on CLI11), in-process.
+# pkm::cmdline, the one parser (generated help, one-line errors), in-process.
+add_executable(test_cmdline test_cmdline.cpp)
+target_link_libraries(test_cmdline PRIVATE pkm::cmdline GTest::gtest_main pkm_warnings)
+pkm_unit_test(test_cmdline)
+
+# pkm's subcommand options (cli_args: a view of the parsed CLI::App), in-process.
 add_executable(test_cli_args test_cli_args.cpp)
 target_link_libraries(test_cli_args PRIVATE pkm_cli_common GTest::gtest_main pkm_warnings)
 pkm_unit_test(test_cli_args)

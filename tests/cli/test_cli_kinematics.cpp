@@ -117,7 +117,7 @@ TEST(CliErrors, OneClearLineAndNonZeroExit) {
   expectCleanError("ik --config " + kRig + " --x abc --y 0", "--x");
   expectCleanError("ik --config " + kRig + " --x 0.3", "--y");
   expectCleanError("ik --config /nonexistent.yaml --x 0.3 --y 0", "/nonexistent.yaml");
-  expectCleanError("ik --config " + kRig + " --x 0.3 --y 0 --bogus 1", "unknown option --bogus");
+  expectCleanError("ik --config " + kRig + " --x 0.3 --y 0 --bogus 1", "unknown option '--bogus'");
   expectCleanError("frobnicate", "unknown command");
 }
 

@@ -98,7 +98,7 @@ TEST(Usage, ServicesListTheirOwnOptions) {
 TEST(Usage, EveryServiceRejectsAnUnknownOptionInOneLine) {
   for (const auto& b : services()) {
     const std::string see = " (see " + b.name + " --help)";
-    expectUsageError(b, "--config x.yaml --bogus", b.name + ": unknown argument '--bogus'" + see);
+    expectUsageError(b, "--config x.yaml --bogus", b.name + ": unknown option '--bogus'" + see);
     expectUsageError(b, "--config x.yaml --domain",
                      b.name + ": option --domain needs a value" + see);
     expectUsageError(b, "--config x.yaml --domain 999",

@@ -79,7 +79,7 @@ TEST(ServiceArgs, RejectsBadValuesWithTheOptionName) {
             std::string::npos);
   EXPECT_NE(parseError({"--config", "x", "--domain", "233"}).find("--domain"), std::string::npos);
   EXPECT_NE(parseError({"--config", "x", "--bogus"}).find("--bogus"), std::string::npos);
-  EXPECT_EQ(parseError({"--config", "x", "stray"}), "unknown argument 'stray'");
+  EXPECT_EQ(parseError({"--config", "x", "stray"}), "unexpected argument 'stray'");
   EXPECT_EQ(parseError({"--config", "x", "--domain", "abc"}),
             "--domain: 'abc' is not a domain id 0..232");
   EXPECT_EQ(parseError({"--config", "x", "--domain"}), "option --domain needs a value");

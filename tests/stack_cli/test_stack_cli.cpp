@@ -214,7 +214,7 @@ TEST(StackCliEcho, DecodesBestEffortCyclicSamplesFieldByField) {
 TEST(StackCliEcho, ErrorsAreOneLine) {
   expectCleanError(pkm("echo nope" + dom()), 2, "unknown topic 'nope'");
   expectCleanError(pkm("echo" + dom()), 2, "give exactly one TOPIC");
-  expectCleanError(pkm("echo joint_state ee_state" + dom()), 2, "give exactly one TOPIC");
+  expectCleanError(pkm("echo joint_state ee_state" + dom()), 2, "unexpected argument 'ee_state'");
   expectCleanError(pkm("echo joint_state --count 0" + dom()), 2, "--count must be a positive");
   expectCleanError(pkm("echo joint_state --domain 999"), 2, "not a DDS domain id");
   expectCleanError(pkm("echo joint_state --timeout 0.3" + dom()), 1,
@@ -338,7 +338,7 @@ TEST(StackCliOperator, ASupervisorThatDoesNotFollowIsATimeoutError) {
 TEST(StackCliOperator, BadArgumentsAreUsageErrors) {
   expectCleanError(pkm("fault" + dom()), 2, "missing required option --joint");
   expectCleanError(pkm("fault --joint theta9" + dom()), 2, "unknown joint 'theta9'");
-  expectCleanError(pkm("enable --joint theta1" + dom()), 2, "unknown option --joint");
+  expectCleanError(pkm("enable --joint theta1" + dom()), 2, "unknown option '--joint'");
   expectCleanError(pkm("enable --timeout 0" + dom()), 2, "--timeout must be a positive");
   expectCleanError(pkm("estop extra" + dom()), 2, "unexpected argument 'extra'");
 }
