@@ -213,10 +213,11 @@ struct LoopFigures {
 // `pkm circle` (pkm::stack_client); false, with the reason on stdout, otherwise.
 bool enableAndCircle(test::Stack& stack, double duration) {
   try {
-    cli::Commander commander(stack.participant(), 10s);
+    stack_client::Commander commander(stack.participant(), 10s);
     commander.operate(msg::OPERATOR_ENABLE);
     // id 0: a fresh one; 2 readers: the supervisor and the controller.
-    const cli::Verdict v = commander.submit(test::circle(0, 0.30, 0.0, 0.08, 1.0, duration), 2);
+    const stack_client::Verdict v =
+        commander.submit(test::circle(0, 0.30, 0.0, 0.08, 1.0, duration), 2);
     if (!v.accepted) std::printf("the demo circle was rejected: %s\n", v.reason.c_str());
     return v.accepted;
   } catch (const std::exception& e) {

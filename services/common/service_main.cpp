@@ -131,6 +131,11 @@ struct ServiceParser {
 
   ServiceArgs parse(int argc, char** argv) {
     cmdline::parse(app, argc, argv);
+    const CLI::Option* servers = app.get_option("--discovery-server");
+    if (servers->count() > 0) {
+      args.discovery_source =
+          cmdline::sourceOf(*servers, std::vector<std::string>(argv + 1, argv + argc));
+    }
     for (const auto& [key, option] : extra_options) {
       if (option->count() > 0) args.extra[key] = extra[key];
     }
@@ -164,6 +169,7 @@ dds::ParticipantOptions participantOptions(const ServiceArgs& args, const std::s
   o.statistics = args.dds_statistics;
   o.ros2_names = args.ros2_names;
   o.discovery_servers = args.discovery_servers;
+  o.discovery_source = args.discovery_source;
   o.discovery_role = dds::DiscoveryRole::kClient;
   o.security_dir = args.security;
   o.identity = args.identity;

@@ -23,7 +23,8 @@ struct ServiceArgs {
   /// --discovery-server IP:PORT[;IP:PORT] (empty: $PKM_DISCOVERY_SERVER, else
   /// $ROS_DISCOVERY_SERVER, else multicast discovery)
   std::string discovery_servers;
-  std::string security;         ///< --security DIR (make-pki.sh; empty: $PKM_SECURITY, else off)
+  std::string discovery_source;  ///< "--discovery-server" or "PKM_DISCOVERY_SERVER"
+  std::string security;          ///< --security DIR (make-pki.sh; empty: $PKM_SECURITY, else off)
   std::string identity;         ///< --identity NAME (empty: $PKM_IDENTITY, else the service's role)
   bool lockstep = false;        ///< --lockstep
   bool dds_statistics = false;  ///< --dds-statistics (also $PKM_DDS_STATISTICS=1)

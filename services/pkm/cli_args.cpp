@@ -3,12 +3,19 @@
 #include <cmath>
 #include <cstdlib>
 #include <stdexcept>
+#include <utility>
 
 #include <CLI/CLI.hpp>
 
 namespace pkm::cli {
 
-Args::Args(const CLI::App& command) : command_(&command) {}
+Args::Args(const CLI::App& command, std::vector<std::string> words)
+    : command_(&command), words_(std::move(words)) {}
+
+std::string Args::source(const std::string& key) const {
+  const CLI::Option* opt = find(key);
+  return opt == nullptr ? "--" + key : cmdline::sourceOf(*opt, words_);
+}
 
 const CLI::Option* Args::find(const std::string& key) const {
   for (const std::string& name : {"--" + key, key}) {

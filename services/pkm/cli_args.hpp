@@ -20,7 +20,8 @@ using UsageError = cmdline::UsageError;
 class Args {
  public:
   /// command: a parsed subcommand; its options are looked up as --key, its positionals as key.
-  explicit Args(const CLI::App& command);
+  /// words: what was parsed (for source()).
+  explicit Args(const CLI::App& command, std::vector<std::string> words = {});
 
   /// Given on the command line, or by its environment variable (false for an option the
   /// command does not declare: the helpers commands share ask for what some lack).
@@ -33,10 +34,13 @@ class Args {
   /// "a,b,c" -> numbers; throws UsageError naming the option on a bad entry.
   std::vector<double> numbers(const std::string& key) const;
   std::vector<std::string> list(const std::string& key) const;
+  /// Where --key's value came from, as a message names it: "--key", or its variable.
+  std::string source(const std::string& key) const;
 
  private:
   const CLI::Option* find(const std::string& key) const;
   const CLI::App* command_;
+  std::vector<std::string> words_;
 };
 
 double parseNumber(const std::string& text, const std::string& what);

@@ -24,6 +24,7 @@
 #include "pkm/dds/shm_cleanup.hpp"
 #include "pkm/process/child_set.hpp"
 #include "pkm/sim/plant_interface.hpp"
+#include "stack_client_names.hpp"
 
 namespace pkm::cli {
 

@@ -9,6 +9,7 @@
 #include "dds_commander.hpp"
 #include "dds_message_json.hpp"
 #include "pkm/model/config_loader.hpp"
+#include "stack_client_names.hpp"
 
 namespace pkm::cli {
 

@@ -21,6 +21,7 @@
 #include "mcap_recording.hpp"
 #include "pkm/dds/raw_endpoint.hpp"
 #include "pkm/mcap/writer.hpp"
+#include "stack_client_names.hpp"
 
 namespace pkm::cli {
 

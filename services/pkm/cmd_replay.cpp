@@ -14,6 +14,7 @@
 #include "dds_topic_table.hpp"
 #include "mcap_recording.hpp"
 #include "pkm/dds/raw_endpoint.hpp"
+#include "stack_client_names.hpp"
 
 namespace pkm::cli {
 

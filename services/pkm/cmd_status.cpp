@@ -17,6 +17,7 @@
 #include "dds_topic_table.hpp"
 #include "gateway_safety.hpp"
 #include "pkm/model/config_loader.hpp"
+#include "stack_client_names.hpp"
 
 namespace pkm::cli {
 

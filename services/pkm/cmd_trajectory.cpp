@@ -12,6 +12,7 @@
 #include "dds_message_json.hpp"
 #include "dds_topic_monitor.hpp"
 #include "dds_tracking_recorder.hpp"
+#include "stack_client_names.hpp"
 
 namespace pkm::cli {
 

@@ -9,6 +9,7 @@
 #include "dds_fastdds_workaround.hpp"
 #include "pkm/dds/security.hpp"
 #include "service_main.hpp"
+#include "stack_client_names.hpp"
 
 namespace pkm::cli {
 
@@ -95,6 +96,7 @@ dds::ParticipantOptions participantOptions(const Args& args, const std::string& 
   o.domain = ddsDomain(args);
   o.name = name;
   o.discovery_servers = ddsDiscoveryServers(args);
+  if (args.has("discovery-server")) o.discovery_source = args.source("discovery-server");
   o.discovery_role = dds::DiscoveryRole::kSuperClient;
   o.security_dir = ddsSecurity(args);
   o.identity = args.get("identity", "");

@@ -18,6 +18,7 @@
 #include "dds_topic_table.hpp"
 #include "dds_tracking_recorder.hpp"
 #include "pkm/dds/convert.hpp"
+#include "stack_client_names.hpp"
 #include "trajectory_request.hpp"
 
 #ifdef PKM_HAVE_PLOT

@@ -130,7 +130,7 @@ int main(int argc, char** argv) {
   }
   try {
     cmdline::parse(app, args);
-    return command->run(pkm::cli::Args(*sub));
+    return command->run(pkm::cli::Args(*sub, args));
   } catch (const pkm::cli::UsageError& e) {
     std::cerr << "pkm " << name << ": " << e.what() << " (see pkm " << name << " --help)\n";
     return 2;

@@ -9,6 +9,7 @@
 #include "pkm/dds/raw_endpoint.hpp"
 #include "pkm_idl_text.hpp"
 #include "pkm_ros2_msg_text.hpp"
+#include "stack_client_names.hpp"
 
 namespace pkm::cli {
 

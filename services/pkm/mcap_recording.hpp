@@ -10,6 +10,7 @@
 
 #include "dds_topic_table.hpp"
 #include "pkm/mcap/reader.hpp"
+#include "stack_client_names.hpp"
 
 namespace pkm::cli {
 

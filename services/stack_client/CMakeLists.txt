@@ -8,6 +8,6 @@ add_library(pkm_stack_client STATIC dds_commander.cpp dds_stack_readiness.cpp dd
                                     dds_message_json.cpp dds_fastdds_workaround.cpp)
 add_library(pkm::stack_client ALIAS pkm_stack_client)
 target_include_directories(pkm_stack_client PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-# pkm_cli_common: findTopic throws its UsageError.
-target_link_libraries(pkm_stack_client PUBLIC pkm::dds pkm_cli_common nlohmann_json::nlohmann_json
+# Namespace pkm::stack_client. findTopic throws a cmdline::UsageError (a topic name is user input).
+target_link_libraries(pkm_stack_client PUBLIC pkm::dds pkm::cmdline nlohmann_json::nlohmann_json
                                        PRIVATE pkm_warnings)

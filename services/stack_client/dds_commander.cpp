@@ -6,7 +6,7 @@
 
 #include "dds_message_json.hpp"
 
-namespace pkm::cli {
+namespace pkm::stack_client {
 
 namespace {
 
@@ -268,4 +268,4 @@ Verdict Commander::submit(msg::Trajectory trajectory, int readers) {
   return v;
 }
 
-}  // namespace pkm::cli
+}  // namespace pkm::stack_client

@@ -32,7 +32,7 @@
 
 #include "pkm/dds/endpoint.hpp"
 
-namespace pkm::cli {
+namespace pkm::stack_client {
 
 /// True if state s shows that the operator action on joint has taken effect (table above).
 bool reflectsOperatorAction(msg::OperatorAction action, int joint, const msg::SupervisorState& s);
@@ -112,4 +112,4 @@ std::optional<msg::SupervisorState> Commander::waitForState(Pred pred) {
   return std::nullopt;
 }
 
-}  // namespace pkm::cli
+}  // namespace pkm::stack_client

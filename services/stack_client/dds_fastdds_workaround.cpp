@@ -2,10 +2,10 @@
 
 #include "pkm/dds/topics.hpp"
 
-namespace pkm::cli {
+namespace pkm::stack_client {
 
 void prebuildDdsTypes() {
   dds::registerTypes();  // the one implementation, in libs/dds
 }
 
-}  // namespace pkm::cli
+}  // namespace pkm::stack_client

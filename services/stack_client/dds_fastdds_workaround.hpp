@@ -9,9 +9,9 @@
 // crashes without, none with (see the report of the stack CLI). Harmless once Fast DDS or
 // libs/dds no longer needs it.
 
-namespace pkm::cli {
+namespace pkm::stack_client {
 
 /// Idempotent; call before the first dds::Participant of the process.
 void prebuildDdsTypes();
 
-}  // namespace pkm::cli
+}  // namespace pkm::stack_client

@@ -2,7 +2,7 @@
 
 #include <sstream>
 
-namespace pkm::cli {
+namespace pkm::stack_client {
 
 namespace {
 
@@ -164,4 +164,4 @@ std::string toText(const Json& sample) {
   return out.str();
 }
 
-}  // namespace pkm::cli
+}  // namespace pkm::stack_client

@@ -10,7 +10,7 @@
 #include "dds_topic_table.hpp"
 #include "pkm/dds/topics.hpp"
 
-namespace pkm::cli {
+namespace pkm::stack_client {
 
 /// Keys in IDL order, so that samples print field by field as declared.
 using Json = nlohmann::ordered_json;
@@ -53,4 +53,4 @@ decltype(auto) visitTopicType(const TopicInfo& topic, F&& f) {
   return f(TypeTag<msg::ControllerStatus>{});
 }
 
-}  // namespace pkm::cli
+}  // namespace pkm::stack_client

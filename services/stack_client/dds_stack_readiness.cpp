@@ -4,7 +4,7 @@
 
 #include "dds_topic_table.hpp"
 
-namespace pkm::cli {
+namespace pkm::stack_client {
 
 std::string unansweredServers(const dds::Participant& participant) {
   std::string out;
@@ -122,4 +122,4 @@ bool StackReadiness::waitReady(std::chrono::milliseconds timeout, const std::ato
   }
 }
 
-}  // namespace pkm::cli
+}  // namespace pkm::stack_client

@@ -21,7 +21,7 @@
 
 #include "pkm/dds/endpoint.hpp"
 
-namespace pkm::cli {
+namespace pkm::stack_client {
 
 /// "; no answer from discovery server 0 at IP:PORT (...)" for every Discovery Server of the
 /// participant that has not answered, to append to a "stack not up" message; "" otherwise.
@@ -51,4 +51,4 @@ class StackReadiness {
   std::optional<msg::SupervisorState> state_;
 };
 
-}  // namespace pkm::cli
+}  // namespace pkm::stack_client

@@ -19,7 +19,7 @@
 
 #include "pkm/dds/endpoint.hpp"
 
-namespace pkm::cli {
+namespace pkm::stack_client {
 
 /// Steady clock, ns.
 inline std::int64_t steadyNs() {
@@ -152,4 +152,4 @@ class TopicMonitor {
   std::map<std::string, std::unique_ptr<ChannelBase>> channels_;
 };
 
-}  // namespace pkm::cli
+}  // namespace pkm::stack_client

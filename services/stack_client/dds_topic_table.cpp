@@ -1,9 +1,9 @@
 #include "dds_topic_table.hpp"
 
-#include "cli_args.hpp"
+#include "pkm/cmdline/cmdline.hpp"
 #include "pkm/dds/topics.hpp"
 
-namespace pkm::cli {
+namespace pkm::stack_client {
 
 std::string TopicInfo::profile(const std::string& role, bool lockstep) const {
   return std::string(short_name) + (cyclic && lockstep ? "_lockstep_" : "_") + role;
@@ -43,7 +43,7 @@ const TopicInfo& findTopic(const std::string& name) {
   }
   std::string known;
   for (const auto& t : topicTable()) known += std::string(known.empty() ? "" : ", ") + t.short_name;
-  throw UsageError("unknown topic '" + name + "' (topics: " + known + ")");
+  throw cmdline::UsageError("unknown topic '" + name + "' (topics: " + known + ")");
 }
 
-}  // namespace pkm::cli
+}  // namespace pkm::stack_client

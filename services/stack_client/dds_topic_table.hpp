@@ -5,7 +5,7 @@
 #include <string>
 #include <vector>
 
-namespace pkm::cli {
+namespace pkm::stack_client {
 
 struct TopicInfo {
   const char* name;        ///< "pkm/joint_state"
@@ -28,7 +28,7 @@ struct TopicInfo {
 
 const std::vector<TopicInfo>& topicTable();
 
-/// "joint_state" or "pkm/joint_state" -> its entry; throws UsageError listing the topics.
+/// "joint_state" or "pkm/joint_state" -> its entry; throws cmdline::UsageError listing the topics.
 const TopicInfo& findTopic(const std::string& name);
 
-}  // namespace pkm::cli
+}  // namespace pkm::stack_client

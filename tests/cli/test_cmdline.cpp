@@ -144,6 +144,16 @@ TEST(Cmdline, AnOptionsVariableIsItsDefaultAndAnErrorNamesTheVariable) {
   ::unsetenv("PKM_CMDLINE_TEST_DOMAIN");
 }
 
+TEST(Cmdline, SourceOfNamesTheOptionOrItsVariable) {
+  ::setenv("PKM_CMDLINE_TEST_DOMAIN", "12", 1);
+  Program p;
+  parse(p.app, {"--config", "x"});
+  EXPECT_EQ(sourceOf(*p.app.get_option("--domain"), {"--config", "x"}), "PKM_CMDLINE_TEST_DOMAIN");
+  EXPECT_EQ(sourceOf(*p.app.get_option("--domain"), {"--domain=3"}), "--domain");
+  EXPECT_EQ(sourceOf(*p.app.get_option("--config"), {}), "--config") << "no variable";
+  ::unsetenv("PKM_CMDLINE_TEST_DOMAIN");
+}
+
 TEST(Cmdline, HelpAnywhereWins) {
   EXPECT_TRUE(helpWanted({"--domain", "999", "--help"}));
   EXPECT_TRUE(helpWanted({"-h"}));

@@ -329,11 +329,12 @@ case_ds_none() {
   rc=$?
   [ $rc -eq 2 ] && [ "$(wc -l <"$work/bad.out")" -eq 1 ] && grep -q -- "--discovery-server" "$work/bad.out" ||
     fail "ds-none: bad --discovery-server for a service: exit $rc: $(cat "$work/bad.out")"
-  # The same list from the environment is a start-up error of the service: exit 1, one line.
+  # The same list from the environment (the option's default) is the same usage error, naming
+  # the variable: exit 2, one line.
   PKM_DISCOVERY_SERVER="1.2.3.4:x" on op timeout 10 "$build/services/estimator/pkm-estimator" \
     --config "$repo/deploy/config/hkust-rig.yaml" --domain "$domain" >"$work/bad.out" 2>&1
   rc=$?
-  [ $rc -eq 1 ] && [ "$(wc -l <"$work/bad.out")" -eq 1 ] && grep -q "PKM_DISCOVERY_SERVER" "$work/bad.out" ||
+  [ $rc -eq 2 ] && [ "$(wc -l <"$work/bad.out")" -eq 1 ] && grep -q "PKM_DISCOVERY_SERVER" "$work/bad.out" ||
     fail "ds-none: bad PKM_DISCOVERY_SERVER for a service: exit $rc: $(cat "$work/bad.out")"
   stop_host rig
   stop_host ctl

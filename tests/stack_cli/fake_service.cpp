@@ -92,7 +92,7 @@ int main(int argc, char** argv) {
     exit_code = std::atoi(e.c_str() + role.size() + 1);
   }
   o.name = "fake-" + role;
-  pkm::cli::prebuildDdsTypes();
+  pkm::stack_client::prebuildDdsTypes();
   pkm::dds::Participant p(o);
   std::printf("fake %s up on domain %d%s, rt-priority %s, participant profile %s\n", role.c_str(),
               p.domain(), lockstep ? " (lock-step)" : "", rt_priority.c_str(),

@@ -36,7 +36,7 @@ inline int testDomain() {
 }
 
 inline dds::ParticipantOptions testParticipant(const std::string& name) {
-  cli::prebuildDdsTypes();  // before the first participant (dds_fastdds_workaround.hpp)
+  stack_client::prebuildDdsTypes();  // before the first participant (dds_fastdds_workaround.hpp)
   dds::ParticipantOptions o;
   o.profiles_file = PKM_PROFILES;
   o.domain = testDomain();

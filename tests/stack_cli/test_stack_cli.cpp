@@ -307,18 +307,18 @@ TEST(StackCliOperator, EnableWaitsForTheGatewayToTakeTheDrives) {
 
 TEST(StackCliOperator, GatewayReflectsEnableOnlyWhenNoDriveIsLeftDisabled) {
   msg::DriveStatus s;
-  EXPECT_FALSE(cli::gatewayReflects(msg::OPERATOR_ENABLE, s)) << "no drives";
+  EXPECT_FALSE(stack_client::gatewayReflects(msg::OPERATOR_ENABLE, s)) << "no drives";
   s.state({msg::DRIVE_ENABLED, msg::DRIVE_DISABLED, msg::DRIVE_ENABLED});
-  EXPECT_FALSE(cli::gatewayReflects(msg::OPERATOR_ENABLE, s));
-  EXPECT_FALSE(cli::gatewayReflects(msg::OPERATOR_DISABLE, s));
+  EXPECT_FALSE(stack_client::gatewayReflects(msg::OPERATOR_ENABLE, s));
+  EXPECT_FALSE(stack_client::gatewayReflects(msg::OPERATOR_DISABLE, s));
   s.state({msg::DRIVE_ENABLED, msg::DRIVE_QUICK_STOP, msg::DRIVE_FAULT});
-  EXPECT_TRUE(cli::gatewayReflects(msg::OPERATOR_ENABLE, s));
+  EXPECT_TRUE(stack_client::gatewayReflects(msg::OPERATOR_ENABLE, s));
   s.state({msg::DRIVE_FAULT, msg::DRIVE_FAULT, msg::DRIVE_FAULT});
-  EXPECT_FALSE(cli::gatewayReflects(msg::OPERATOR_ENABLE, s)) << "nothing to enable";
-  EXPECT_TRUE(cli::gatewayReflects(msg::OPERATOR_DISABLE, s));
+  EXPECT_FALSE(stack_client::gatewayReflects(msg::OPERATOR_ENABLE, s)) << "nothing to enable";
+  EXPECT_TRUE(stack_client::gatewayReflects(msg::OPERATOR_DISABLE, s));
   s.state({msg::DRIVE_DISABLED, msg::DRIVE_FAULT, msg::DRIVE_DISABLED});
-  EXPECT_TRUE(cli::gatewayReflects(msg::OPERATOR_DISABLE, s));
-  EXPECT_TRUE(cli::gatewayReflects(msg::OPERATOR_HOLD, s)) << "not the gateway's business";
+  EXPECT_TRUE(stack_client::gatewayReflects(msg::OPERATOR_DISABLE, s));
+  EXPECT_TRUE(stack_client::gatewayReflects(msg::OPERATOR_HOLD, s)) << "not the gateway's business";
 }
 
 TEST(StackCliOperator, NoSupervisorIsATimeoutError) {

@@ -201,6 +201,11 @@ std::string help(const CLI::App& app) {
   return app.help();
 }
 
+std::string sourceOf(const CLI::Option& opt, const std::vector<std::string>& args) {
+  if (opt.get_envname().empty() || onCommandLine(args, opt.get_name())) return opt.get_name();
+  return opt.get_envname();
+}
+
 CLI::App* selected(const CLI::App& app) {
   for (CLI::App* sub : app.get_subcommands()) return sub;  // the parsed ones
   return nullptr;

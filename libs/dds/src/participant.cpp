@@ -131,7 +131,8 @@ DiscoveryServerSetup applyDiscoveryServers(DomainParticipantQos& qos,
   // not SIMPLE is left alone by Fast DDS's own ROS_DISCOVERY_SERVER handling (which would
   // make every participant a plain CLIENT, blind to the endpoints a monitor needs).
   DiscoveryServerSetup setup;
-  std::string source = "--discovery-server";
+  std::string source =
+      options.discovery_source.empty() ? "--discovery-server" : options.discovery_source;
   std::string text = options.discovery_servers;
   if (text.empty()) text = defaultDiscoveryServers(&source);
   if (text.empty()) return setup;

@@ -90,6 +90,10 @@ std::string help(const CLI::App& app);
 void parse(CLI::App& app, const std::vector<std::string>& args);
 void parse(CLI::App& app, int argc, const char* const* argv);
 
+/// Where an option's value came from, as a message names it: "--name" when args (what parse()
+/// read) has it, else its environment variable (opt's envname; "--name" without one).
+std::string sourceOf(const CLI::Option& opt, const std::vector<std::string>& args);
+
 /// The subcommand of app that parse() selected, or nullptr.
 CLI::App* selected(const CLI::App& app);
 

@@ -86,6 +86,9 @@ struct ParticipantOptions {
   /// With a list the participant is a Discovery Server CLIENT / SUPER_CLIENT of every server
   /// in it (GUID prefix of server id i as `fastdds discovery -i i` makes it).
   std::string discovery_servers;
+  /// Where discovery_servers came from, as messages name it ("" : "--discovery-server"; a
+  /// command line that took it from $PKM_DISCOVERY_SERVER says "PKM_DISCOVERY_SERVER").
+  std::string discovery_source;
   DiscoveryRole discovery_role = DiscoveryRole::kClient;
   /// Unicast initial peers "IP[;IP...]" (parsePeers): the hosts whose participants this one
   /// announces itself to, besides the profile's own initial peers (every participant id 0..31 of
