@@ -412,8 +412,10 @@ int main(int argc, char** argv) {
       all_met = false;
       break;
     }
-    const Jitter jit = wakeUpLateness(10.0, period_ns);
-    std::printf("== platform: %s absolute-deadline sleep, 10 s, %s\n", rate, sched);
+    // As long as the loop run it is the floor of: the platform's own stalls are rare (about one
+    // a second here), and 10 s of them gave floors from 0.000 to 0.190 % against the same loop.
+    const Jitter jit = wakeUpLateness(seconds, period_ns);
+    std::printf("== platform: %s absolute-deadline sleep, %.0f s, %s\n", rate, seconds, sched);
     std::printf(
         "wake-up lateness us: p50 %.0f  p99 %.0f  p99.9 %.0f  max %.0f; > %.0f us: %.3f %%\n",
         jit.p.p50, jit.p.p99, jit.p.p999, jit.p.max, static_cast<double>(period_ns) / 2e3,

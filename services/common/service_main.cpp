@@ -194,6 +194,10 @@ std::string serviceIdentity(const std::string& name) {
   return role;
 }
 
+namespace {
+int g_cycle_priority = 0;  // what enterCycle() lifts the cycle thread to (0: nothing)
+}  // namespace
+
 RealtimeResult applyRealtime(int priority) {
   RealtimeResult r;
   if (priority <= 0) return r;
@@ -203,10 +207,14 @@ RealtimeResult applyRealtime(int priority) {
   const int lock_errno = r.memory_locked ? 0 : errno;
   sched_param sp{};
   sp.sched_priority = std::min(priority, sched_get_priority_max(SCHED_FIFO));
+  const int cycle = sp.sched_priority;
+  sp.sched_priority = std::max(cycle - 1, sched_get_priority_min(SCHED_FIFO));  // DDS threads
   r.granted = sched_setscheduler(0, SCHED_FIFO, &sp) == 0;
   const int sched_errno = r.granted ? 0 : errno;
   if (r.granted) {
-    r.message = "real-time: SCHED_FIFO priority " + std::to_string(sp.sched_priority);
+    g_cycle_priority = cycle;
+    r.message = "real-time: SCHED_FIFO priority " + std::to_string(cycle) + " (its DDS threads " +
+                std::to_string(sp.sched_priority) + ")";
   } else {
     r.message = "real-time: SCHED_FIFO priority " + std::to_string(sp.sched_priority) +
                 " refused (" + std::strerror(sched_errno) + "); running with normal scheduling";
@@ -215,6 +223,13 @@ RealtimeResult applyRealtime(int priority) {
                    ? ", memory locked"
                    : std::string(", memory not locked (") + std::strerror(lock_errno) + ")";
   return r;
+}
+
+void enterCycle() {
+  if (g_cycle_priority <= 0) return;
+  sched_param sp{};
+  sp.sched_priority = g_cycle_priority;
+  sched_setscheduler(0, SCHED_FIFO, &sp);  // granted at priority - 1 already: the same right
 }
 
 std::string serviceUsage(const char* name, const ServiceHelp& help) {

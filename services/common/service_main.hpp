@@ -58,11 +58,19 @@ struct RealtimeResult {
   std::string message;         ///< one line for the start-up log
 };
 
-/// Locks memory and switches the calling thread to SCHED_FIFO at `priority` (1..99). Call it
-/// before the participant exists: the threads Fast DDS creates later inherit the policy.
+/// Locks memory and switches the calling thread to SCHED_FIFO at `priority` - 1 (1..98; 1 for
+/// priority 1). Call it before the participant exists: the threads Fast DDS creates later
+/// inherit that policy and priority. Then enterCycle() lifts the thread that runs the cycle
+/// to `priority` itself, one above every thread of its own participant: a Fast DDS thread
+/// busy on the same CPU (discovery, timers, a receive thread) cannot hold the cycle back,
+/// and the receive threads stay real-time, above everything with normal scheduling.
 /// Refusal (EPERM without CAP_SYS_NICE, for example) is not an error: the node runs with
 /// normal scheduling and says so. priority 0 does nothing.
 RealtimeResult applyRealtime(int priority);
+
+/// The calling thread (the node's cycle) to the priority applyRealtime() was asked for;
+/// nothing when it was not granted. Call it once the node (its participant) exists.
+void enterCycle();
 
 /// Set by SIGINT / SIGTERM.
 const std::atomic<bool>& stopFlag();

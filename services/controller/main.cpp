@@ -23,6 +23,7 @@ int main(int argc, char** argv) {
         pkm::svc::ControllerNode node(mechanism, a.config, kind, a);
         spdlog::info("pkm-controller: {} control ({})", kind,
                      a.lockstep ? "lock-step" : "real-time");
+        pkm::svc::enterCycle();  // above its own participant's threads
         const int rc = node.run(pkm::svc::stopFlag());
         spdlog::info("pkm-controller: stopped");
         return rc;

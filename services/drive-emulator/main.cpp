@@ -54,6 +54,7 @@ int serve(const pkm::svc::ServiceArgs& a) {
   ctx.out = &out;
   emulator.powerOn(svc::monotonicNs(), out);
   flush();
+  svc::enterCycle();  // the bus loop above the process's other threads
   const auto& stop = svc::stopFlag();
   std::string command;
   while (!stop.load()) {

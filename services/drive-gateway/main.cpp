@@ -32,6 +32,7 @@ int main(int argc, char** argv) {
         spdlog::info("pkm-drive-gateway: {} mode, period {} ms, watchdog {} cycles, transport {}",
                      a.lockstep ? "lock-step" : "real-time", cfg.period * 1e3, cfg.watchdog_cycles,
                      spec);
+        pkm::svc::enterCycle();  // above its own participant's threads
         const int rc = node.run(pkm::svc::stopFlag(), a.cycles);
         spdlog::info("pkm-drive-gateway: stopped");
         return rc;

@@ -20,6 +20,7 @@ int main(int argc, char** argv) {
         const auto mechanism = pkm::model::loadMechanism(a.config);
         pkm::svc::EstimatorNode node(mechanism, a.config, a);
         spdlog::info("pkm-estimator: running ({})", a.lockstep ? "lock-step" : "real-time");
+        pkm::svc::enterCycle();  // above its own participant's threads
         const int rc = node.run(pkm::svc::stopFlag());
         spdlog::info("pkm-estimator: stopped");
         return rc;

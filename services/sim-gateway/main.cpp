@@ -42,6 +42,7 @@ int main(int argc, char** argv) {
         spdlog::info("pkm-sim-gateway: {} mode, {} plant, period {} ms, watchdog {} cycles",
                      a.lockstep ? "lock-step" : "real-time", pkm::sim::toString(kind),
                      cfg.period * 1e3, cfg.watchdog_cycles);
+        pkm::svc::enterCycle();  // above its own participant's threads
         const int rc = node.run(pkm::svc::stopFlag(), a.cycles);
         spdlog::info("pkm-sim-gateway: stopped");
         return rc;

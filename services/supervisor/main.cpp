@@ -20,6 +20,7 @@ int main(int argc, char** argv) {
                                 const auto mechanism = pkm::model::loadMechanism(a.config);
                                 pkm::svc::SupervisorNode node(mechanism, a.config, a);
                                 spdlog::info("pkm-supervisor: running");
+                                pkm::svc::enterCycle();  // above its own participant's threads
                                 const int rc = node.run(pkm::svc::stopFlag());
                                 spdlog::info("pkm-supervisor: stopped");
                                 return rc;

@@ -13,6 +13,7 @@
 #include <sstream>
 #include <stdexcept>
 #include <string>
+#include <thread>
 #include <utility>
 #include <vector>
 
@@ -136,14 +137,26 @@ TEST(Realtime, ReportsWhatIsInForce) {
   const pid_t child = fork();
   ASSERT_GE(child, 0);
   if (child == 0) {
+    // The threads made now (a participant's) inherit priority 9; enterCycle() lifts this one,
+    // the cycle's, to 10 above them.
     const RealtimeResult r = applyRealtime(10);
     const int policy = sched_getscheduler(0);
     sched_param sp{};
     sched_getparam(0, &sp);
+    int inherited = -1;
+    std::thread([&] {
+      sched_param t{};
+      sched_getparam(0, &t);
+      inherited = t.sched_priority;
+    }).join();
+    enterCycle();
+    sched_param cycle{};
+    sched_getparam(0, &cycle);
     const char ok =
         (r.requested && r.granted == (policy == SCHED_FIFO) &&
-         (!r.granted || sp.sched_priority == 10) &&
-         r.message.find(r.granted ? "SCHED_FIFO priority 10" : "refused") != std::string::npos)
+         (!r.granted || (sp.sched_priority == 9 && inherited == 9 && cycle.sched_priority == 10)) &&
+         r.message.find(r.granted ? "SCHED_FIFO priority 10 (its DDS threads 9)" : "refused") !=
+             std::string::npos)
             ? 'y'
             : 'n';
     const ssize_t w = write(fds[1], &ok, 1);
