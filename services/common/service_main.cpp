@@ -124,7 +124,8 @@ struct ServiceParser {
             cmdline::integerIn(0, std::numeric_limits<long long>::max(), "a non-negative integer"))
         ->group(common);
     value(app, "rt-priority", a.rt_priority, "N",
-          "SCHED_FIFO priority 1..99 with memory locked (0: normal)")
+          "SCHED_FIFO priority 1..99 of the cycle thread (its DDS threads one below), memory "
+          "locked (0: normal)")
         ->check(cmdline::integerIn(0, 99, "a priority 0..99"))
         ->group(common);
   }
