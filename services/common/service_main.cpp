@@ -230,7 +230,13 @@ void enterCycle() {
   if (g_cycle_priority <= 0) return;
   sched_param sp{};
   sp.sched_priority = g_cycle_priority;
-  sched_setscheduler(0, SCHED_FIFO, &sp);  // granted at priority - 1 already: the same right
+  // Granted at priority - 1 already; a limit of exactly that (RLIMIT_RTPRIO) refuses this.
+  if (sched_setscheduler(0, SCHED_FIFO, &sp) != 0) {
+    spdlog::warn(
+        "real-time: the cycle thread's SCHED_FIFO priority {} refused ({}); it keeps its DDS "
+        "threads' priority",
+        g_cycle_priority, std::strerror(errno));
+  }
 }
 
 std::string serviceUsage(const char* name, const ServiceHelp& help) {

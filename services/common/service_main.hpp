@@ -69,7 +69,8 @@ struct RealtimeResult {
 RealtimeResult applyRealtime(int priority);
 
 /// The calling thread (the node's cycle) to the priority applyRealtime() was asked for;
-/// nothing when it was not granted. Call it once the node (its participant) exists.
+/// nothing when it was not granted; refused (a RLIMIT_RTPRIO of priority - 1), one warning.
+/// Call it once the node (its participant) exists.
 void enterCycle();
 
 /// Set by SIGINT / SIGTERM.

@@ -18,12 +18,8 @@ std::string Args::source(const std::string& key) const {
 }
 
 const CLI::Option* Args::find(const std::string& key) const {
-  for (const std::string& name : {"--" + key, key}) {
-    for (const CLI::Option* opt : command_->get_options()) {
-      if (opt->get_name() == name) return opt;
-    }
-  }
-  return nullptr;
+  const CLI::Option* opt = command_->get_option_no_throw("--" + key);
+  return opt != nullptr ? opt : command_->get_option_no_throw(key);  // a positional
 }
 
 bool Args::has(const std::string& key) const {

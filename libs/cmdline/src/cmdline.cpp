@@ -124,12 +124,9 @@ bool onCommandLine(const std::vector<std::string>& args, const std::string& name
 
 // The program args are for: app, or its subcommand that args name first.
 const CLI::App& commandOf(const CLI::App& app, const std::vector<std::string>& args) {
-  for (const std::string& a : args) {
-    if (a.rfind("-", 0) == 0) break;
-    for (const CLI::App* sub : app.get_subcommands([](const CLI::App*) { return true; })) {
-      if (sub->get_name() == a) return *sub;
-    }
-    break;
+  if (args.empty()) return app;
+  for (const CLI::App* sub : app.get_subcommands([](const CLI::App*) { return true; })) {
+    if (sub->get_name() == args.front()) return *sub;
   }
   return app;
 }
