@@ -5,12 +5,14 @@
 //  2. the stack's loop latency in real-time mode at 1 kHz (or --period): joint_state k published ->
 //     drive_command k received at the gateway (the gateway's own histogram), late cycles;
 //  3. lock-step throughput of the whole stack in simulated cycles per second;
-// and, beside 1-2, how late this machine wakes an absolute-deadline sleep at the period (the floor
-// of the late-cycle rate: a gateway that wakes 500 us late leaves the loop 500 us). Each runs
-// twice: with normal scheduling, and with the cyclic processes at SCHED_FIFO (the rig's
-// configuration, `--rt-priority`; the ping-pong then runs at the same priority). Options:
+// and, beside 1-2, how late each CPU of this machine wakes an absolute-deadline sleep at the
+// period (the floor of the late-cycle rate: a gateway that wakes 500 us late leaves the loop
+// 500 us). Each runs twice: with normal scheduling, and with the services at SCHED_FIFO as
+// deployed (`--rt-priority`: the loop's three at N, the supervisor at N-10; the ping-pong and
+// the sleepers then run at N). Options:
 // bench_stack --help (generated from Options::declare below).
 
+#include <pthread.h>
 #include <sched.h>
 #include <time.h>
 #include <unistd.h>
@@ -168,14 +170,23 @@ std::string configWithPeriod(double period) {
 
 // The platform's own floor for late cycles: how late an absolute-deadline sleep at the stack's
 // period wakes up (at the scheduling in force), the same clock_nanosleep the gateway's
-// real-time loop uses; over half a period late counts (500 us at 1 kHz).
+// real-time loop uses; over half a period late counts (500 us at 1 kHz). One sleeper pinned to
+// each CPU, all at once, as cyclictest -S does: the stalls of this machine are per CPU (a 20 s
+// probe here: CPU 0 stalled 1.6-2.6 ms about every 1.04 s, CPU 1 less often), and the stack's
+// processes run on every CPU, so one unpinned sleeper measured whichever CPU it happened to sit
+// on (floors from 0.058 to 0.210 % against the same loop).
 struct Jitter {
-  Percentiles p;
+  int cpu = -1;
+  Percentiles p{};
   double over_half_period_pct = 0;
 };
-Jitter wakeUpLateness(double seconds, long long period_ns) {
-  timespec t{};
-  clock_gettime(CLOCK_MONOTONIC, &t);
+
+Jitter sleepOn(int cpu, double seconds, long long period_ns, const timespec& start) {
+  cpu_set_t one;
+  CPU_ZERO(&one);
+  CPU_SET(cpu, &one);
+  pthread_setaffinity_np(pthread_self(), sizeof one, &one);
+  timespec t = start;
   std::vector<double> late;
   const int n = static_cast<int>(seconds * 1e9 / static_cast<double>(period_ns));
   late.reserve(static_cast<std::size_t>(n));
@@ -193,6 +204,7 @@ Jitter wakeUpLateness(double seconds, long long period_ns) {
         1e3);
   }
   Jitter j;
+  j.cpu = cpu;
   const double half_us = static_cast<double>(period_ns) / 2e3;
   j.over_half_period_pct = 100.0 *
                            static_cast<double>(std::count_if(
@@ -200,6 +212,27 @@ Jitter wakeUpLateness(double seconds, long long period_ns) {
                            static_cast<double>(late.size());
   j.p = percentiles(std::move(late));
   return j;
+}
+
+// One Jitter per CPU this process may run on, measured at the same time (threads made here
+// inherit the caller's scheduling).
+std::vector<Jitter> wakeUpLateness(double seconds, long long period_ns) {
+  cpu_set_t allowed;
+  CPU_ZERO(&allowed);
+  sched_getaffinity(0, sizeof allowed, &allowed);
+  std::vector<int> cpus;
+  for (int c = 0; c < CPU_SETSIZE; ++c) {
+    if (CPU_ISSET(c, &allowed)) cpus.push_back(c);
+  }
+  timespec start{};
+  clock_gettime(CLOCK_MONOTONIC, &start);
+  std::vector<Jitter> out(cpus.size());
+  std::vector<std::thread> sleepers;
+  for (std::size_t k = 0; k < cpus.size(); ++k) {
+    sleepers.emplace_back([&, k] { out[k] = sleepOn(cpus[k], seconds, period_ns, start); });
+  }
+  for (std::thread& s : sleepers) s.join();
+  return out;
 }
 
 struct LoopFigures {
@@ -226,16 +259,28 @@ bool enableAndCircle(test::Stack& stack, double duration) {
   }
 }
 
+// The stack's four services at the priorities they are deployed with (`pkm launch`, the
+// systemd units, docker-compose): the loop's three at rt_priority, the supervisor, which is not
+// in the loop, 10 below it (0: normal scheduling for all).
+void startAt(test::Stack& stack, int rt_priority) {
+  for (const char* name : {"supervisor", "estimator", "controller", "gateway"}) {
+    const bool supervisor = std::strcmp(name, "supervisor") == 0;
+    const int prio = supervisor ? std::max(0, rt_priority - 10) : rt_priority;
+    if (prio > 0) {
+      stack.start(name, {"--rt-priority", std::to_string(prio)});
+    } else {
+      stack.start(name);
+    }
+  }
+}
+
 // The stack in real-time mode for `seconds` of the demo circle. The latency percentiles are the
 // gateway's histogram since it started (a second or so of start-up included); late cycles are
 // counted over the measured window only.
 LoopFigures runLoop(const std::string& config, double seconds, int rt_priority) {
   LoopFigures f;
   test::Stack stack(config, /*lockstep=*/false);
-  if (rt_priority > 0) {
-    stack.setCommonArgs({"--rt-priority", std::to_string(rt_priority)});
-  }
-  stack.startAll();
+  startAt(stack, rt_priority);
   if (!stack.waitMode(msg::MODE_READY, 60s)) {
     std::printf("stack did not come up\n%s\n", stack.logs().c_str());
     return f;
@@ -268,10 +313,7 @@ LoopFigures runLoop(const std::string& config, double seconds, int rt_priority) 
 
 double runLockstep(const std::string& config, double seconds, int rt_priority) {
   test::Stack stack(config, /*lockstep=*/true);
-  if (rt_priority > 0) {
-    stack.setCommonArgs({"--rt-priority", std::to_string(rt_priority)});
-  }
-  stack.startAll();
+  startAt(stack, rt_priority);
   if (!stack.waitMode(msg::MODE_READY, 60s) || !enableAndCircle(stack, 1e6)) return 0.0;
   msg::DriveStatus a, b;
   stack.waitFor<msg::DriveStatus>(
@@ -303,17 +345,20 @@ struct Options {
     namespace cmdline = pkm::cmdline;
     cmdline::setUp(
         app, "bench_stack", "",
-        "Whole-stack benchmarks (starts the real service processes; about three minutes with the\n"
+        "Whole-stack benchmarks (starts the real service processes; about ten minutes with the\n"
         "defaults): raw Fast DDS ping-pong, the stack's loop latency at its period (1 kHz unless\n"
-        "--period) in real-time mode, the machine's wake-up lateness at that period, each with\n"
-        "normal scheduling and with SCHED_FIFO; then lock-step throughput.\n");
+        "--period) in real-time mode, each CPU's wake-up lateness at that period (the floor of\n"
+        "the late cycles: the worst CPU's), each with normal scheduling and with SCHED_FIFO;\n"
+        "then lock-step throughput.\n");
     cmdline::value(app, "seconds", seconds, "S", "of the demo circle per loop-latency run")
         ->default_str("60")
         ->check(cmdline::numberIn(1e-9, 1e9, "a positive number"));
     cmdline::value(app, "pings", pings, "N", "round trips per ping-pong run")
         ->default_str("5000")
         ->check(cmdline::integerIn(1, 100000000, "an integer 1..100000000"));
-    cmdline::value(app, "rt-priority", rt, "P", "SCHED_FIFO priority of the second runs, 1..99")
+    cmdline::value(app, "rt-priority", rt, "P",
+                   "SCHED_FIFO priority of the second runs, 1..99 (the supervisor's N-10, "
+                   "as deployed)")
         ->default_str("80")
         ->check(cmdline::integerIn(1, 99, "an integer 1..99"));
     cmdline::value(app, "only", only, "loop|lockstep", "one part only")
@@ -414,12 +459,19 @@ int main(int argc, char** argv) {
     }
     // As long as the loop run it is the floor of: the platform's own stalls are rare (about one
     // a second here), and 10 s of them gave floors from 0.000 to 0.190 % against the same loop.
-    const Jitter jit = wakeUpLateness(seconds, period_ns);
-    std::printf("== platform: %s absolute-deadline sleep, %.0f s, %s\n", rate, seconds, sched);
-    std::printf(
-        "wake-up lateness us: p50 %.0f  p99 %.0f  p99.9 %.0f  max %.0f; > %.0f us: %.3f %%\n",
-        jit.p.p50, jit.p.p99, jit.p.p999, jit.p.max, static_cast<double>(period_ns) / 2e3,
-        jit.over_half_period_pct);
+    const std::vector<Jitter> jits = wakeUpLateness(seconds, period_ns);
+    std::printf("== platform: %s absolute-deadline sleep, one per CPU, %.0f s, %s\n", rate, seconds,
+                sched);
+    double floor_pct = 0.0;  // the worst CPU's
+    for (const Jitter& jit : jits) {
+      std::printf(
+          "cpu %d wake-up lateness us: p50 %.0f  p99 %.0f  p99.9 %.0f  max %.0f; > %.0f us: "
+          "%.3f %%\n",
+          jit.cpu, jit.p.p50, jit.p.p99, jit.p.p999, jit.p.max,
+          static_cast<double>(period_ns) / 2e3, jit.over_half_period_pct);
+      floor_pct = std::max(floor_pct, jit.over_half_period_pct);
+    }
+    std::printf("floor (the worst CPU's late wake-ups): %.3f %%\n", floor_pct);
     double three_hops = 0.0;
     if (secured) {
       std::printf(
@@ -456,7 +508,6 @@ int main(int argc, char** argv) {
     all_met = all_met && (prio == 0 || (p50_ok && p99_ok && late_ok));
     // Issue 14's targets: at 1 kHz p50 within 1.3x three raw hops, p99.9 below 1 ms, late
     // cycles at most 1.5x the floor above; at 2 kHz p99 below 400 us, late at most 2x it.
-    const double floor_pct = jit.over_half_period_pct;
     if (period_ns == 1'000'000) {
       std::printf(
           "issue 14 targets: p50 <= 1.3 x three hops (%.0f us): %s; p99.9 < 1000 us: %s; "
