@@ -20,6 +20,7 @@
 #include "pkm/cmdline/cmdline.hpp"
 
 #include "pkm/model/config_loader.hpp"
+#include "pkm/process/cpus.hpp"
 
 namespace pkm::svc {
 
@@ -63,6 +64,7 @@ namespace {
 struct ServiceParser {
   CLI::App app;
   ServiceArgs args;
+  std::string cpu_list;  // --cpus as written
   std::map<std::string, std::string> extra;
   std::map<std::string, CLI::Option*> extra_options;
 
@@ -128,6 +130,11 @@ struct ServiceParser {
           "locked (0: normal)")
         ->check(cmdline::integerIn(0, 99, "a priority 0..99"))
         ->group(common);
+    value(app, "cpus", cpu_list, "LIST",
+          "the CPUs every thread of the service runs on, as taskset -c: 1, 0,2 or 2-3")
+        ->default_str("any")
+        ->check(usableCpuList())
+        ->group(common);
   }
 
   ServiceArgs parse(int argc, char** argv) {
@@ -140,6 +147,7 @@ struct ServiceParser {
     for (const auto& [key, option] : extra_options) {
       if (option->count() > 0) args.extra[key] = extra[key];
     }
+    if (!cpu_list.empty()) args.cpus = process::parseCpuList(cpu_list);  // checked above
     return args;
   }
 };
@@ -226,6 +234,36 @@ RealtimeResult applyRealtime(int priority) {
   return r;
 }
 
+CLI::Validator usableCpuList() {
+  return CLI::Validator(
+      [](std::string& v) -> std::string {
+        std::vector<int> cpus;
+        try {
+          cpus = process::parseCpuList(v);
+        } catch (const std::invalid_argument& e) {
+          return "'" + v + "' is not a CPU list (" + e.what() + ")";
+        }
+        const std::vector<int> allowed = process::allowedCpus();
+        for (const int c : cpus) {
+          if (!std::binary_search(allowed.begin(), allowed.end(), c)) {
+            return "'" + v + "' is not a CPU list this process may use (CPU " + std::to_string(c) +
+                   " is not one of " + process::formatCpuList(allowed) + ")";
+          }
+        }
+        return "";
+      },
+      "");
+}
+
+std::string applyCpus(const std::vector<int>& cpus) {
+  if (cpus.empty()) return "";
+  if (const int e = process::pinTo(cpus); e != 0) {
+    throw std::runtime_error("--cpus " + process::formatCpuList(cpus) +
+                             " refused: " + std::strerror(e));
+  }
+  return "CPUs " + process::formatCpuList(cpus) + " (every thread)";
+}
+
 void enterCycle() {
   if (g_cycle_priority <= 0) return;
   sched_param sp{};
@@ -259,6 +297,9 @@ int runService(const char* name, const ServiceHelp& help, int argc, char** argv,
   }
   try {
     installSignalHandlers();
+    if (const std::string pinned = applyCpus(args.cpus); !pinned.empty()) {
+      spdlog::info("{}: {}", name, pinned);
+    }
     const RealtimeResult rt = applyRealtime(args.rt_priority);
     if (rt.requested) {
       if (rt.granted && rt.memory_locked) {

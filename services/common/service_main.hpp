@@ -31,6 +31,7 @@ struct ServiceArgs {
   bool ros2_names = false;      ///< --ros2-names: rt/pkm/... topics (also $PKM_ROS2_NAMES=1)
   long long cycles = 0;         ///< --cycles N (sim gateway; 0: until signalled)
   int rt_priority = 0;          ///< --rt-priority N: SCHED_FIFO priority 1..99 (0: normal)
+  std::vector<int> cpus;        ///< --cpus LIST: every thread on these CPUs (empty: any)
   std::map<std::string, std::string> extra;  ///< node-specific --key value options
 };
 
@@ -72,6 +73,14 @@ RealtimeResult applyRealtime(int priority);
 /// nothing when it was not granted; refused (a RLIMIT_RTPRIO of priority - 1), one warning.
 /// Call it once the node (its participant) exists.
 void enterCycle();
+
+/// A CLI11 check of a CPU list this process may use ("1", "0,2-3": process::parseCpuList).
+CLI::Validator usableCpuList();
+
+/// Every thread of the process from now on on `cpus` (--cpus; nothing when empty): call it
+/// before the participant exists, as applyRealtime(). One line for the start-up log ("" when
+/// empty); throws std::runtime_error if the kernel refuses.
+std::string applyCpus(const std::vector<int>& cpus);
 
 /// Set by SIGINT / SIGTERM.
 const std::atomic<bool>& stopFlag();

@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <fstream>
 #include <limits>
 #include <memory>
 #include <random>
@@ -24,6 +25,7 @@
 #include "gateway_safety.hpp"
 #include "operator_gate.hpp"
 #include "pkm/dds/convert.hpp"
+#include "pkm/process/cpus.hpp"
 #include "service_main.hpp"
 
 namespace {
@@ -36,6 +38,16 @@ ServiceArgs parse(std::vector<std::string> words, const std::set<std::string>& e
   std::vector<char*> argv;
   for (auto& w : words) argv.push_back(w.data());
   return parseServiceArgs(static_cast<int>(argv.size()), argv.data(), extra);
+}
+
+// The kernel's Cpus_allowed_list in a /proc status file ("0-1", "3").
+std::string cpusAllowed(const std::string& path) {
+  std::ifstream in(path);
+  const std::string key = "Cpus_allowed_list:";
+  for (std::string line; std::getline(in, line);) {
+    if (line.rfind(key, 0) == 0) return line.substr(line.find_first_not_of(" \t", key.size()));
+  }
+  return "";
 }
 
 std::string parseError(std::vector<std::string> words) {
@@ -85,6 +97,34 @@ TEST(ServiceArgs, RejectsBadValuesWithTheOptionName) {
             "--domain: 'abc' is not a domain id 0..232");
   EXPECT_EQ(parseError({"--config", "x", "--domain"}), "option --domain needs a value");
   EXPECT_EQ(parseError({"--domain", "3"}), "missing required option --config FILE");
+}
+
+// --cpus: a CPU list this process may use, checked when parsed; applied by applyCpus() to the
+// calling thread and every thread made after it (here on a thread of its own, so that the
+// test runner keeps every CPU), as the kernel's Cpus_allowed_list says.
+TEST(ServiceArgs, CpusIsAUsableCpuListAppliedToEveryLaterThread) {
+  const std::vector<int> allowed = process::allowedCpus();
+  ASSERT_FALSE(allowed.empty());
+  const std::string last = std::to_string(allowed.back());
+  EXPECT_TRUE(parse({"--config", "x"}).cpus.empty());
+  EXPECT_EQ(parse({"--config", "x", "--cpus", last}).cpus, std::vector<int>{allowed.back()});
+  EXPECT_EQ(parseError({"--config", "x", "--cpus", "1-x"}),
+            "--cpus: '1-x' is not a CPU list ('1-x' is not a CPU number or range N-M)");
+  const std::string beyond = std::to_string(allowed.back() + 1);
+  EXPECT_EQ(parseError({"--config", "x", "--cpus", beyond}),
+            "--cpus: '" + beyond + "' is not a CPU list this process may use (CPU " + beyond +
+                " is not one of " + process::formatCpuList(allowed) + ")");
+  EXPECT_EQ(applyCpus({}), "");  // nothing asked, nothing done
+  std::string line, mine, later;
+  std::thread([&] {
+    line = applyCpus({allowed.back()});
+    mine = cpusAllowed("/proc/thread-self/status");
+    std::thread([&] { later = cpusAllowed("/proc/thread-self/status"); }).join();
+  }).join();
+  EXPECT_EQ(line, "CPUs " + last + " (every thread)");
+  EXPECT_EQ(mine, last);
+  EXPECT_EQ(later, last);
+  EXPECT_THROW(applyCpus({allowed.back() + 1}), std::runtime_error);
 }
 
 TEST(ServiceArgs, TheLastOfARepeatedOptionWinsAndExtrasAreOnlyThoseGiven) {

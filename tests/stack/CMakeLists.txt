@@ -1,6 +1,6 @@
 # Integration tests: the real service processes over real DDS on this machine, in lock-step.
 add_executable(test_stack test_stack_tracking.cpp test_stack_faults.cpp
-                          test_stack_first_trajectory.cpp)
+                          test_stack_first_trajectory.cpp test_stack_placement.cpp)
 target_include_directories(test_stack PRIVATE ${PROJECT_SOURCE_DIR}/tests/common
                                               ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(test_stack PRIVATE pkm::dds pkm::process pkm::kinematics pkm::model nlohmann_json::nlohmann_json GTest::gtest_main

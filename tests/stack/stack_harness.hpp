@@ -128,6 +128,9 @@ class Stack {
     for (const char* n : {"supervisor", "estimator", "controller", "gateway"}) start(n);
   }
 
+  /// The process id of a started service.
+  pid_t pid(const std::string& name) const { return procs_.at(name)->pid(); }
+
   /// kill -9 (or another signal) one service and reap it.
   void kill9(const std::string& name) {
     process::Process& p = *procs_.at(name);
