@@ -32,6 +32,7 @@
 #include "dds_commander.hpp"
 #include "pkm/cmdline/cmdline.hpp"
 #include "pkm/dds/security.hpp"
+#include "pkm/process/cpus.hpp"
 #include "pkm/process/process.hpp"
 #include "stack_harness.hpp"
 
@@ -238,6 +239,7 @@ std::vector<Jitter> wakeUpLateness(double seconds, long long period_ns) {
 struct LoopFigures {
   double p50 = 0, p99 = 0, p999 = 0, max = 0, late_pct = 0, rms = 0;
   unsigned long long cycles = 0, late = 0, trips = 0;
+  std::string placement;  // the services' CPUs ("" : the kernel's choice)
   bool ok = false;
 };
 
@@ -259,28 +261,37 @@ bool enableAndCircle(test::Stack& stack, double duration) {
   }
 }
 
-// The stack's four services at the priorities they are deployed with (`pkm launch`, the
-// systemd units, docker-compose): the loop's three at rt_priority, the supervisor, which is not
-// in the loop, 10 below it (0: normal scheduling for all).
-void startAt(test::Stack& stack, int rt_priority) {
+// The stack's four services as `pkm launch` deploys them: the loop's three at rt_priority,
+// the supervisor, which is not in the loop, 10 below it (the systemd units and compose do the
+// same; 0: normal scheduling for all); in real-time mode with `pin`, as `pkm launch --cpus
+// auto`: the gateway on the last CPU, the others together on the one before it. Returns the
+// placement, for the report ("" if none).
+std::string startAt(test::Stack& stack, int rt_priority, bool pin) {
+  const std::vector<std::vector<int>> last =
+      pin && rt_priority > 0 ? process::lastCpus(2) : std::vector<std::vector<int>>{};
   for (const char* name : {"supervisor", "estimator", "controller", "gateway"}) {
     const bool supervisor = std::strcmp(name, "supervisor") == 0;
     const int prio = supervisor ? std::max(0, rt_priority - 10) : rt_priority;
-    if (prio > 0) {
-      stack.start(name, {"--rt-priority", std::to_string(prio)});
-    } else {
-      stack.start(name);
+    std::vector<std::string> extra;
+    if (prio > 0) extra = {"--rt-priority", std::to_string(prio)};
+    if (!last.empty()) {
+      const bool gateway = std::strcmp(name, "gateway") == 0;
+      extra.insert(extra.end(), {"--cpus", process::formatCpuList(last[gateway ? 1 : 0])});
     }
+    stack.start(name, extra);
   }
+  if (last.empty()) return "";
+  return "gateway on CPU " + process::formatCpuList(last[1]) +
+         ", estimator, controller and supervisor on CPU " + process::formatCpuList(last[0]);
 }
 
 // The stack in real-time mode for `seconds` of the demo circle. The latency percentiles are the
 // gateway's histogram since it started (a second or so of start-up included); late cycles are
 // counted over the measured window only.
-LoopFigures runLoop(const std::string& config, double seconds, int rt_priority) {
+LoopFigures runLoop(const std::string& config, double seconds, int rt_priority, bool pin) {
   LoopFigures f;
   test::Stack stack(config, /*lockstep=*/false);
-  startAt(stack, rt_priority);
+  f.placement = startAt(stack, rt_priority, pin);
   if (!stack.waitMode(msg::MODE_READY, 60s)) {
     std::printf("stack did not come up\n%s\n", stack.logs().c_str());
     return f;
@@ -313,7 +324,7 @@ LoopFigures runLoop(const std::string& config, double seconds, int rt_priority) 
 
 double runLockstep(const std::string& config, double seconds, int rt_priority) {
   test::Stack stack(config, /*lockstep=*/true);
-  startAt(stack, rt_priority);
+  startAt(stack, rt_priority, false);
   if (!stack.waitMode(msg::MODE_READY, 60s) || !enableAndCircle(stack, 1e6)) return 0.0;
   msg::DriveStatus a, b;
   stack.waitFor<msg::DriveStatus>(
@@ -335,6 +346,7 @@ struct Options {
   int pings = 5000;
   int rt = 80;
   std::string only;  // "loop" or "lockstep": one part only
+  std::string cpus = "auto";
   std::string profile;
   std::string servers;
   std::string security;
@@ -363,6 +375,12 @@ struct Options {
         ->check(cmdline::integerIn(1, 99, "an integer 1..99"));
     cmdline::value(app, "only", only, "loop|lockstep", "one part only")
         ->check(cmdline::oneOf({"loop", "lockstep"}, "loop or lockstep"));
+    cmdline::value(app, "cpus", cpus, "auto|none",
+                   "the services' CPUs in the SCHED_FIFO loop run: as pkm launch --cpus auto "
+                   "(the gateway on the last CPU, the others on the one before it), or none (the "
+                   "kernel's choice, as with normal scheduling)")
+        ->default_str("auto")
+        ->check(cmdline::oneOf({"auto", "none"}, "auto or none"));
     cmdline::value(app, "period", period, "S",
                    "the stack's control period in s, gateway and controller (0.0005: 2 kHz)")
         ->default_str("the rig configuration's, 0.001: 1 kHz")
@@ -491,8 +509,9 @@ int main(int argc, char** argv) {
 
     std::printf("== stack loop latency, real-time mode, %s, %.0f s of the demo circle, %s\n", rate,
                 seconds, sched);
-    const LoopFigures f = runLoop(config, seconds, prio);
+    const LoopFigures f = runLoop(config, seconds, prio, o.cpus == "auto");
     if (!f.ok) return 1;
+    std::printf("placement: %s\n", f.placement.empty() ? "the kernel's" : f.placement.c_str());
     std::printf("loop latency us: p50 %.0f  p99 %.0f  p99.9 %.0f  max %.0f\n", f.p50, f.p99, f.p999,
                 f.max);
     std::printf(

@@ -23,6 +23,7 @@
 #include "pkm/dds/security.hpp"
 #include "pkm/dds/shm_cleanup.hpp"
 #include "pkm/process/child_set.hpp"
+#include "pkm/process/cpus.hpp"
 #include "pkm/sim/plant_interface.hpp"
 #include "stack_client_names.hpp"
 
@@ -71,6 +72,13 @@ void declareLaunch(CLI::App& c) {
       ->default_str(
           "80 in real-time mode, 0 with --lockstep (a simulation running flat out at "
           "RT priority would starve the machine)");
+  cmdline::value(c, "cpus", "auto|none|G:R",
+                 "where the services run: auto puts the gateway on the last CPU pkm may use and "
+                 "the estimator, controller and supervisor together on the one before it (the "
+                 "loop's middle hop then stays on one CPU; the emulator is not placed); G:R the "
+                 "gateway on CPU list G and the others on R, as taskset -c writes them (e.g. 3:2 "
+                 "or 3:1-2); none leaves it to the kernel, as does auto on one CPU")
+      ->default_str("auto in real-time mode (--rt-priority above 0), else none");
   cmdline::value(c, "plant", "model|mujoco",
                  "sim: the sim gateway's plant, the project's model of the mechanism or MuJoCo "
                  "built from the same config")
@@ -141,6 +149,42 @@ class TempDir {
   std::string path_;
 };
 
+// Where the services run (--cpus): the gateway's CPUs and the estimator's, controller's and
+// supervisor's; both empty: where the kernel puts them.
+struct Placement {
+  std::vector<int> gateway, rest;
+};
+const std::vector<int> kAnyCpu;
+
+Placement placement(const std::string& how) {
+  if (how == "none") return {};
+  if (how == "auto") {
+    const std::vector<std::vector<int>> last = process::lastCpus(2);
+    if (last.empty()) return {};  // one CPU: nothing to place
+    return {last[1], last[0]};
+  }
+  const std::string bad = "--cpus: '" + how + "' is not auto, none or G:R";
+  const std::size_t colon = how.find(':');
+  if (colon == std::string::npos) throw UsageError(bad + " (CPU lists, e.g. 3:2)");
+  Placement p;
+  try {
+    p.gateway = process::parseCpuList(how.substr(0, colon));
+    p.rest = process::parseCpuList(how.substr(colon + 1));
+  } catch (const std::invalid_argument& e) {
+    throw UsageError(bad + " (" + e.what() + ")");
+  }
+  const std::vector<int> allowed = process::allowedCpus();
+  for (const std::vector<int>* list : {&p.gateway, &p.rest}) {
+    for (const int c : *list) {
+      if (!std::binary_search(allowed.begin(), allowed.end(), c)) {
+        throw UsageError("--cpus: '" + how + "' names CPU " + std::to_string(c) +
+                         ", not one pkm may use (" + process::formatCpuList(allowed) + ")");
+      }
+    }
+  }
+  return p;
+}
+
 struct JoinOnExit {
   std::thread& thread;
   std::atomic<bool>& stop;
@@ -202,6 +246,7 @@ int runLaunch(const Args& args) {
     }
     rt_priority = std::stoi(v);
   }
+  const Placement cpus = placement(args.get("cpus", rt_priority > 0 ? "auto" : "none"));
   std::string cycles;
   if (args.has("cycles")) {
     cycles = args.get("cycles");
@@ -270,6 +315,10 @@ int runLaunch(const Args& args) {
       if (args.has("lockstep")) spec.args.push_back("--lockstep");
       if (can && s.name == "gateway") spec.args.insert(spec.args.end(), {"--transport", transport});
     }
+    const std::vector<int>& where =
+        s.name == "gateway" ? cpus.gateway : (s.name == "emulator" ? kAnyCpu : cpus.rest);
+    if (!where.empty())
+      spec.args.insert(spec.args.end(), {"--cpus", process::formatCpuList(where)});
     const int prio = s.name == "supervisor" ? std::max(0, rt_priority - 10) : rt_priority;
     if (prio > 0) spec.args.insert(spec.args.end(), {"--rt-priority", std::to_string(prio)});
     if (s.name == "gateway" && args.has("plant")) {
@@ -293,6 +342,15 @@ int runLaunch(const Args& args) {
   }
   prebuildDdsTypes();  // before the observer's participant (dds_fastdds_workaround.hpp)
   ChildSet children;   // blocks the signals: before any thread exists
+  if (!cpus.gateway.empty()) {
+    std::string rest;
+    for (const auto& spec : specs) {
+      if (spec.name != "gateway" && spec.name != "emulator")
+        rest += (rest.empty() ? "" : ", ") + spec.name;
+    }
+    children.log("CPUs: gateway " + process::formatCpuList(cpus.gateway) +
+                 (rest.empty() ? "" : "; " + rest + " " + process::formatCpuList(cpus.rest)));
+  }
   // The killed processes could not remove their Fast DDS shared-memory segments and ports.
   children.setAfterKill([&children](const std::vector<pid_t>& killed) {
     const dds::KilledCleanup r = dds::cleanAfterKill(killed);

@@ -47,7 +47,8 @@ int main(int argc, char** argv) {
   bool lockstep = false;
   long long cycles = 0;
   std::string rt_priority = "0";
-  std::string plant;  // the sim gateway's --plant
+  std::string plant;         // the sim gateway's --plant
+  std::string cpus = "any";  // --cpus as given
   bool have_config = false;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
@@ -66,6 +67,8 @@ int main(int argc, char** argv) {
       cycles = std::atoll(argv[++i]);
     } else if (i + 1 < argc && a == "--rt-priority") {
       rt_priority = argv[++i];
+    } else if (i + 1 < argc && a == "--cpus") {
+      cpus = argv[++i];
     } else if (i + 1 < argc && a == "--plant" && role == "gateway") {
       plant = argv[++i];
     } else {
@@ -94,9 +97,10 @@ int main(int argc, char** argv) {
   o.name = "fake-" + role;
   pkm::stack_client::prebuildDdsTypes();
   pkm::dds::Participant p(o);
-  std::printf("fake %s up on domain %d%s, rt-priority %s, participant profile %s\n", role.c_str(),
-              p.domain(), lockstep ? " (lock-step)" : "", rt_priority.c_str(),
-              o.participant_profile.empty() ? "(default)" : o.participant_profile.c_str());
+  std::printf("fake %s up on domain %d%s, rt-priority %s, participant profile %s, cpus %s\n",
+              role.c_str(), p.domain(), lockstep ? " (lock-step)" : "", rt_priority.c_str(),
+              o.participant_profile.empty() ? "(default)" : o.participant_profile.c_str(),
+              cpus.c_str());
   std::fflush(stdout);
   std::fprintf(stderr, "fake %s: a line on stderr\n", role.c_str());
   if (!plant.empty()) std::printf("fake %s: plant %s\n", role.c_str(), plant.c_str());

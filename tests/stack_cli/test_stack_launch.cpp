@@ -12,6 +12,7 @@
 #include <nlohmann/json.hpp>
 
 #include "fake_stack.hpp"
+#include "pkm/process/cpus.hpp"
 #include "run_command.hpp"
 #include "stack_test_util.hpp"
 
@@ -119,7 +120,68 @@ TEST(StackLaunch, StackUpThenCtrlCStopsEveryServiceCleanly) {
             std::string::npos)
       << out;
   EXPECT_NE(out.find("[launch] stopped: every service exited cleanly"), std::string::npos);
+  // Real-time mode places the services (--cpus auto): the gateway on the last CPU pkm may
+  // use, the others on the one before it; one CPU: nowhere in particular.
+  const std::vector<int> cpus = process::allowedCpus();
+  ASSERT_FALSE(cpus.empty());
+  const std::string gw = cpus.size() >= 2 ? std::to_string(cpus.back()) : "any";
+  const std::string rest = cpus.size() >= 2 ? std::to_string(cpus[cpus.size() - 2]) : "any";
+  for (const char* r : kRoles) {
+    const std::string want = std::string("gateway") == r ? gw : rest;
+    EXPECT_NE(
+        out.find("fake " + std::string(r) + " up on domain " + std::to_string(test::testDomain()) +
+                 ", rt-priority " + (std::string("supervisor") == r ? "70" : "80") +
+                 ", participant profile (default), cpus " + want + "\n"),
+        std::string::npos)
+        << r << "\n"
+        << out;
+  }
+  if (cpus.size() >= 2) {
+    EXPECT_NE(out.find("[launch] CPUs: gateway " + gw + "; estimator, controller, supervisor " +
+                       rest + "\n"),
+              std::string::npos)
+        << out;
+  }
   expectAllGone(pids);
+}
+
+// --cpus G:R places the gateway and the others as asked, none nowhere, and lock-step (no
+// real time) nowhere unless asked.
+TEST(StackLaunch, TheCpusArePassedOnAsAsked) {
+  const std::vector<int> cpus = process::allowedCpus();
+  ASSERT_FALSE(cpus.empty());
+  const std::string a = std::to_string(cpus.front()), b = std::to_string(cpus.back());
+  struct Case {
+    std::vector<std::string> args;
+    std::string gateway, rest;
+  };
+  for (const Case& c : {Case{{"--cpus", b + ":" + a}, b, a}, Case{{"--cpus", "none"}, "any", "any"},
+                        Case{{}, "any", "any"}, Case{{"--cpus", "auto"}, "?", "?"}}) {
+    FakeInstall fake;
+    std::vector<std::string> args = {"--lockstep", "--cycles", "30"};
+    args.insert(args.end(), c.args.begin(), c.args.end());
+    test::Child launch(fake.launch(args), fake.env());
+    const int status = launch.wait(kSafety);
+    ASSERT_TRUE(WIFEXITED(status));
+    EXPECT_EQ(WEXITSTATUS(status), 0) << launch.out() << launch.err();
+    std::string gateway = c.gateway, rest = c.rest;
+    if (gateway == "?") {  // auto, asked for in lock-step: as in real time
+      gateway = cpus.size() >= 2 ? b : "any";
+      rest = cpus.size() >= 2 ? std::to_string(cpus[cpus.size() - 2]) : "any";
+    }
+    for (const char* r : kRoles) {
+      const std::string want = std::string("gateway") == r ? gateway : rest;
+      EXPECT_NE(launch.out().find("[" + std::string(r) + "] fake " + r + " up on domain " +
+                                  std::to_string(test::testDomain()) +
+                                  " (lock-step), rt-priority 0, participant profile (default), "
+                                  "cpus " +
+                                  want + "\n"),
+                std::string::npos)
+          << r << "\n"
+          << launch.out();
+    }
+    expectAllGone(fake.servicePids());
+  }
 }
 
 TEST(StackLaunch, ADeadServiceIsReportedAndTheOthersKeepRunning) {
@@ -384,6 +446,16 @@ TEST(StackLaunch, ErrorsBeforeAnythingStarts) {
                    "/nonexistent.yaml: config file not found");
   expectCleanError(run("sim --plant ode"), 2, "--plant: unknown plant 'ode'");
   expectCleanError(run("can-sim --plant mujoco"), 2, "--plant goes with sim");
+  expectCleanError(run("sim --cpus 1"), 2,
+                   "--cpus: '1' is not auto, none or G:R (CPU lists, e.g. 3:2)");
+  expectCleanError(run("sim --cpus 1:x"), 2,
+                   "--cpus: '1:x' is not auto, none or G:R ('x' is not a CPU number or range N-M)");
+  const std::string first = std::to_string(process::allowedCpus().front());
+  const std::string beyond = std::to_string(process::allowedCpus().back() + 1);
+  expectCleanError(run("sim --cpus " + first + ":" + beyond), 2,
+                   "--cpus: '" + first + ":" + beyond + "' names CPU " + beyond +
+                       ", not one pkm may use (" + process::formatCpuList(process::allowedCpus()) +
+                       ")");
 }
 
 }  // namespace
