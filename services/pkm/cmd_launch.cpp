@@ -75,10 +75,11 @@ void declareLaunch(CLI::App& c) {
   cmdline::value(c, "cpus", "auto|none|G:R",
                  "where the services run: auto puts the gateway on the last CPU pkm may use and "
                  "the estimator, controller and supervisor together on the one before it (the "
-                 "loop's middle hop then stays on one CPU; the emulator is not placed); G:R the "
-                 "gateway on CPU list G and the others on R, as taskset -c writes them (e.g. 3:2 "
-                 "or 3:1-2); none leaves it to the kernel, as does auto on one CPU")
-      ->default_str("auto in real-time mode (--rt-priority above 0), else none");
+                 "loop's middle hop then stays on one CPU; the emulator is not placed; one CPU: "
+                 "nothing placed); G:R the gateway on CPU list G and the others on R, as "
+                 "taskset -c writes them (e.g. 3:2 or 3:1-2); none leaves it to the kernel. A "
+                 "service alone on one CPU can livelock with DDS Security (services/README.md)")
+      ->default_str("none");
   cmdline::value(c, "plant", "model|mujoco",
                  "sim: the sim gateway's plant, the project's model of the mechanism or MuJoCo "
                  "built from the same config")
@@ -246,7 +247,7 @@ int runLaunch(const Args& args) {
     }
     rt_priority = std::stoi(v);
   }
-  const Placement cpus = placement(args.get("cpus", rt_priority > 0 ? "auto" : "none"));
+  const Placement cpus = placement(args.get("cpus", "none"));
   std::string cycles;
   if (args.has("cycles")) {
     cycles = args.get("cycles");

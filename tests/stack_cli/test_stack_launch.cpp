@@ -120,33 +120,22 @@ TEST(StackLaunch, StackUpThenCtrlCStopsEveryServiceCleanly) {
             std::string::npos)
       << out;
   EXPECT_NE(out.find("[launch] stopped: every service exited cleanly"), std::string::npos);
-  // Real-time mode places the services (--cpus auto): the gateway on the last CPU pkm may
-  // use, the others on the one before it; one CPU: nowhere in particular.
-  const std::vector<int> cpus = process::allowedCpus();
-  ASSERT_FALSE(cpus.empty());
-  const std::string gw = cpus.size() >= 2 ? std::to_string(cpus.back()) : "any";
-  const std::string rest = cpus.size() >= 2 ? std::to_string(cpus[cpus.size() - 2]) : "any";
+  // Placed only when asked (--cpus): every service "cpus any", and no CPUs line.
   for (const char* r : kRoles) {
-    const std::string want = std::string("gateway") == r ? gw : rest;
     EXPECT_NE(
         out.find("fake " + std::string(r) + " up on domain " + std::to_string(test::testDomain()) +
                  ", rt-priority " + (std::string("supervisor") == r ? "70" : "80") +
-                 ", participant profile (default), cpus " + want + "\n"),
+                 ", participant profile (default), cpus any\n"),
         std::string::npos)
         << r << "\n"
         << out;
   }
-  if (cpus.size() >= 2) {
-    EXPECT_NE(out.find("[launch] CPUs: gateway " + gw + "; estimator, controller, supervisor " +
-                       rest + "\n"),
-              std::string::npos)
-        << out;
-  }
+  EXPECT_EQ(out.find("[launch] CPUs:"), std::string::npos) << out;
   expectAllGone(pids);
 }
 
-// --cpus G:R places the gateway and the others as asked, none nowhere, and lock-step (no
-// real time) nowhere unless asked.
+// --cpus G:R places the gateway and the others as asked, none and the default nowhere, auto
+// the gateway on the last CPU and the others on the one before it (one CPU: nowhere).
 TEST(StackLaunch, TheCpusArePassedOnAsAsked) {
   const std::vector<int> cpus = process::allowedCpus();
   ASSERT_FALSE(cpus.empty());
@@ -165,7 +154,7 @@ TEST(StackLaunch, TheCpusArePassedOnAsAsked) {
     ASSERT_TRUE(WIFEXITED(status));
     EXPECT_EQ(WEXITSTATUS(status), 0) << launch.out() << launch.err();
     std::string gateway = c.gateway, rest = c.rest;
-    if (gateway == "?") {  // auto, asked for in lock-step: as in real time
+    if (gateway == "?") {  // auto
       gateway = cpus.size() >= 2 ? b : "any";
       rest = cpus.size() >= 2 ? std::to_string(cpus[cpus.size() - 2]) : "any";
     }
@@ -178,6 +167,12 @@ TEST(StackLaunch, TheCpusArePassedOnAsAsked) {
                                   want + "\n"),
                 std::string::npos)
           << r << "\n"
+          << launch.out();
+    }
+    if (gateway != "any") {
+      EXPECT_NE(launch.out().find("[launch] CPUs: gateway " + gateway +
+                                  "; estimator, controller, supervisor " + rest + "\n"),
+                std::string::npos)
           << launch.out();
     }
     expectAllGone(fake.servicePids());
