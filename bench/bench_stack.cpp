@@ -377,8 +377,8 @@ struct Options {
         ->check(cmdline::oneOf({"loop", "lockstep"}, "loop or lockstep"));
     cmdline::value(app, "cpus", cpus, "auto|none",
                    "the services' CPUs in the SCHED_FIFO loop run: as pkm launch --cpus auto "
-                   "(the gateway on the last CPU, the others on the one before it), or none (the "
-                   "kernel's choice, as with normal scheduling)")
+                   "(the gateway on the last CPU, the others on the one before it; not with "
+                   "--security), or none (the kernel's choice, as with normal scheduling)")
         ->default_str("auto")
         ->check(cmdline::oneOf({"auto", "none"}, "auto or none"));
     cmdline::value(app, "period", period, "S",
@@ -509,7 +509,8 @@ int main(int argc, char** argv) {
 
     std::printf("== stack loop latency, real-time mode, %s, %.0f s of the demo circle, %s\n", rate,
                 seconds, sched);
-    const LoopFigures f = runLoop(config, seconds, prio, o.cpus == "auto");
+    // Not with DDS Security: a secured service alone on one CPU can livelock (services/README).
+    const LoopFigures f = runLoop(config, seconds, prio, o.cpus == "auto" && !secured);
     if (!f.ok) return 1;
     std::printf("placement: %s\n", f.placement.empty() ? "the kernel's" : f.placement.c_str());
     std::printf("loop latency us: p50 %.0f  p99 %.0f  p99.9 %.0f  max %.0f\n", f.p50, f.p99, f.p999,
