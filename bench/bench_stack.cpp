@@ -12,7 +12,6 @@
 // the sleepers then run at N). Options:
 // bench_stack --help (generated from Options::declare below).
 
-#include <pthread.h>
 #include <sched.h>
 #include <time.h>
 #include <unistd.h>
@@ -183,10 +182,7 @@ struct Jitter {
 };
 
 Jitter sleepOn(int cpu, double seconds, long long period_ns, const timespec& start) {
-  cpu_set_t one;
-  CPU_ZERO(&one);
-  CPU_SET(cpu, &one);
-  pthread_setaffinity_np(pthread_self(), sizeof one, &one);
+  process::pinTo({cpu});  // this sleeper's thread only
   timespec t = start;
   std::vector<double> late;
   const int n = static_cast<int>(seconds * 1e9 / static_cast<double>(period_ns));
@@ -218,13 +214,7 @@ Jitter sleepOn(int cpu, double seconds, long long period_ns, const timespec& sta
 // One Jitter per CPU this process may run on, measured at the same time (threads made here
 // inherit the caller's scheduling).
 std::vector<Jitter> wakeUpLateness(double seconds, long long period_ns) {
-  cpu_set_t allowed;
-  CPU_ZERO(&allowed);
-  sched_getaffinity(0, sizeof allowed, &allowed);
-  std::vector<int> cpus;
-  for (int c = 0; c < CPU_SETSIZE; ++c) {
-    if (CPU_ISSET(c, &allowed)) cpus.push_back(c);
-  }
+  const std::vector<int> cpus = process::allowedCpus();
   timespec start{};
   clock_gettime(CLOCK_MONOTONIC, &start);
   std::vector<Jitter> out(cpus.size());

@@ -243,12 +243,10 @@ CLI::Validator usableCpuList() {
         } catch (const std::invalid_argument& e) {
           return "'" + v + "' is not a CPU list (" + e.what() + ")";
         }
-        const std::vector<int> allowed = process::allowedCpus();
-        for (const int c : cpus) {
-          if (!std::binary_search(allowed.begin(), allowed.end(), c)) {
-            return "'" + v + "' is not a CPU list this process may use (CPU " + std::to_string(c) +
-                   " is not one of " + process::formatCpuList(allowed) + ")";
-          }
+        if (const std::vector<int> bad = process::notAllowed(cpus); !bad.empty()) {
+          return "'" + v + "' is not a CPU list this process may use (CPU " +
+                 std::to_string(bad.front()) + " is not one of " +
+                 process::formatCpuList(process::allowedCpus()) + ")";
         }
         return "";
       },

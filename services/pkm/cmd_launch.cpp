@@ -174,13 +174,11 @@ Placement placement(const std::string& how) {
   } catch (const std::invalid_argument& e) {
     throw UsageError(bad + " (" + e.what() + ")");
   }
-  const std::vector<int> allowed = process::allowedCpus();
   for (const std::vector<int>* list : {&p.gateway, &p.rest}) {
-    for (const int c : *list) {
-      if (!std::binary_search(allowed.begin(), allowed.end(), c)) {
-        throw UsageError("--cpus: '" + how + "' names CPU " + std::to_string(c) +
-                         ", not one pkm may use (" + process::formatCpuList(allowed) + ")");
-      }
+    if (const std::vector<int> out = process::notAllowed(*list); !out.empty()) {
+      throw UsageError("--cpus: '" + how + "' names CPU " + std::to_string(out.front()) +
+                       ", not one pkm may use (" + process::formatCpuList(process::allowedCpus()) +
+                       ")");
     }
   }
   return p;

@@ -8,28 +8,17 @@
 #include <sched.h>
 
 #include <cerrno>
-#include <fstream>
 #include <stdexcept>
 #include <string>
 #include <thread>
 #include <vector>
 
+#include "proc_status.hpp"
+
 namespace pkm::process {
 namespace {
 
-// The kernel's Cpus_allowed_list of /proc/<path>/status ("0-1", "3", "0,2-3").
-std::string kernelList(const std::string& status_path) {
-  std::ifstream in(status_path);
-  std::string line;
-  const std::string key = "Cpus_allowed_list:";
-  while (std::getline(in, line)) {
-    if (line.rfind(key, 0) == 0) {
-      const std::size_t v = line.find_first_not_of(" \t", key.size());
-      return v == std::string::npos ? "" : line.substr(v);
-    }
-  }
-  return "";
-}
+using test::cpusAllowedList;
 
 std::string refusal(const std::string& text) {
   try {
@@ -68,7 +57,16 @@ TEST(CpuList, RefusesInOneLineNamingTheBadPart) {
 TEST(Cpus, AllowedIsTheKernelsOwnList) {
   const std::vector<int> allowed = allowedCpus();
   ASSERT_FALSE(allowed.empty());
-  EXPECT_EQ(formatCpuList(allowed), kernelList("/proc/self/status"));
+  EXPECT_EQ(formatCpuList(allowed), cpusAllowedList("/proc/self/status"));
+}
+
+TEST(Cpus, NotAllowedAreThoseOutsideTheKernelsList) {
+  const std::vector<int> allowed = allowedCpus();
+  ASSERT_FALSE(allowed.empty());
+  EXPECT_TRUE(notAllowed(allowed).empty());
+  const int beyond = allowed.back() + 1;
+  EXPECT_EQ(notAllowed({allowed.front(), beyond}), std::vector<int>{beyond});
+  EXPECT_TRUE(notAllowed({}).empty());
 }
 
 TEST(Cpus, LastCpusAreTheHighestOnes) {
@@ -93,13 +91,13 @@ TEST(Cpus, PinningHoldsForEveryThreadMadeAfterIt) {
   std::string self, child;
   std::thread([&] {
     rc = pinTo({cpu});
-    self = kernelList("/proc/thread-self/status");
-    std::thread([&] { child = kernelList("/proc/thread-self/status"); }).join();
+    self = cpusAllowedList("/proc/thread-self/status");
+    std::thread([&] { child = cpusAllowedList("/proc/thread-self/status"); }).join();
   }).join();
   EXPECT_EQ(rc, 0);
   EXPECT_EQ(self, std::to_string(cpu));
   EXPECT_EQ(child, std::to_string(cpu));
-  EXPECT_EQ(kernelList("/proc/thread-self/status"), formatCpuList(allowed));  // untouched
+  EXPECT_EQ(cpusAllowedList("/proc/thread-self/status"), formatCpuList(allowed));  // untouched
 }
 
 TEST(Cpus, PinningToNoUsableCpuIsRefused) {
@@ -108,7 +106,7 @@ TEST(Cpus, PinningToNoUsableCpuIsRefused) {
   std::string after;
   std::thread([&] {
     rc = pinTo({beyond});
-    after = kernelList("/proc/thread-self/status");
+    after = cpusAllowedList("/proc/thread-self/status");
   }).join();
   EXPECT_EQ(rc, EINVAL);
   EXPECT_EQ(after, formatCpuList(allowedCpus()));  // nothing changed

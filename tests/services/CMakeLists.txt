@@ -1,4 +1,5 @@
 add_executable(test_service_common test_service_common.cpp)
+target_include_directories(test_service_common PRIVATE ${PROJECT_SOURCE_DIR}/tests/common)
 target_link_libraries(test_service_common PRIVATE pkm::service GTest::gtest_main pkm_warnings)
 pkm_unit_test(test_service_common)
 

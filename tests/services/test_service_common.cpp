@@ -7,7 +7,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <fstream>
 #include <limits>
 #include <memory>
 #include <random>
@@ -26,6 +25,7 @@
 #include "operator_gate.hpp"
 #include "pkm/dds/convert.hpp"
 #include "pkm/process/cpus.hpp"
+#include "proc_status.hpp"
 #include "service_main.hpp"
 
 namespace {
@@ -38,16 +38,6 @@ ServiceArgs parse(std::vector<std::string> words, const std::set<std::string>& e
   std::vector<char*> argv;
   for (auto& w : words) argv.push_back(w.data());
   return parseServiceArgs(static_cast<int>(argv.size()), argv.data(), extra);
-}
-
-// The kernel's Cpus_allowed_list in a /proc status file ("0-1", "3").
-std::string cpusAllowed(const std::string& path) {
-  std::ifstream in(path);
-  const std::string key = "Cpus_allowed_list:";
-  for (std::string line; std::getline(in, line);) {
-    if (line.rfind(key, 0) == 0) return line.substr(line.find_first_not_of(" \t", key.size()));
-  }
-  return "";
 }
 
 std::string parseError(std::vector<std::string> words) {
@@ -118,8 +108,8 @@ TEST(ServiceArgs, CpusIsAUsableCpuListAppliedToEveryLaterThread) {
   std::string line, mine, later;
   std::thread([&] {
     line = applyCpus({allowed.back()});
-    mine = cpusAllowed("/proc/thread-self/status");
-    std::thread([&] { later = cpusAllowed("/proc/thread-self/status"); }).join();
+    mine = test::cpusAllowedList("/proc/thread-self/status");
+    std::thread([&] { later = test::cpusAllowedList("/proc/thread-self/status"); }).join();
   }).join();
   EXPECT_EQ(line, "CPUs " + last + " (every thread)");
   EXPECT_EQ(mine, last);

@@ -4,11 +4,11 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
-#include <fstream>
 #include <string>
 #include <vector>
 
 #include "pkm/process/cpus.hpp"
+#include "proc_status.hpp"
 #include "stack_harness.hpp"
 
 namespace pkm {
@@ -19,16 +19,10 @@ using namespace std::chrono_literals;
 // Every thread's Cpus_allowed_list of process `pid`, by thread id.
 std::vector<std::pair<std::string, std::string>> threadCpus(pid_t pid) {
   std::vector<std::pair<std::string, std::string>> out;
-  const std::string key = "Cpus_allowed_list:";
   for (const auto& task :
        std::filesystem::directory_iterator("/proc/" + std::to_string(pid) + "/task")) {
-    std::ifstream in(task.path() / "status");
-    for (std::string line; std::getline(in, line);) {
-      if (line.rfind(key, 0) == 0) {
-        out.emplace_back(task.path().filename().string(),
-                         line.substr(line.find_first_not_of(" \t", key.size())));
-      }
-    }
+    out.emplace_back(task.path().filename().string(),
+                     test::cpusAllowedList((task.path() / "status").string()));
   }
   return out;
 }

@@ -61,6 +61,15 @@ std::vector<int> parseCpuList(const std::string& text) {
   return cpus;
 }
 
+std::vector<int> notAllowed(const std::vector<int>& cpus) {
+  const std::vector<int> allowed = allowedCpus();
+  std::vector<int> out;
+  for (const int c : cpus) {
+    if (!std::binary_search(allowed.begin(), allowed.end(), c)) out.push_back(c);
+  }
+  return out;
+}
+
 std::string formatCpuList(const std::vector<int>& cpus) {
   std::string out;
   for (std::size_t i = 0; i < cpus.size();) {

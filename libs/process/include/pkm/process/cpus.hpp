@@ -15,6 +15,9 @@ std::vector<int> allowedCpus();
 /// message that names the bad part ("'2-x' is not a CPU number or range N-M").
 std::vector<int> parseCpuList(const std::string& text);
 
+/// The CPUs of `cpus` the calling thread may not run on (not in allowedCpus()), in order.
+std::vector<int> notAllowed(const std::vector<int>& cpus);
+
 /// {0, 2, 3} -> "0,2-3" (ascending input).
 std::string formatCpuList(const std::vector<int>& cpus);
 
