@@ -214,14 +214,17 @@ async function main() {
   }
   if (cmd === "compare") {
     // The two subscribers joined at slightly different moments: compare over the cycles both
-    // saw, which must be nearly all of the run, and there they must be equal one by one.
+    // saw, and there they must be equal one by one. That span must hold nearly all of the
+    // recording (the file under test), and most of what pkm echo got: which of the two matches
+    // the stack's new writers first is a discovery race, and a CI run here saw the recorder
+    // join 284 cycles (about 0.1 s of a lock-step run) after pkm echo, 17 % of a 1 s demo.
     if (echoed.length < 100) fail(`${topic}: pkm echo received only ${echoed.length} samples`);
     const cycle = (s) => s.stamp.cycle;
     const first = Math.max(cycle(recorded[0].sample), cycle(echoed[0]));
     const last = Math.min(cycle(recorded[recorded.length - 1].sample), cycle(echoed[echoed.length - 1]));
     const r = recorded.map((s) => s.sample).filter((s) => cycle(s) >= first && cycle(s) <= last);
     const e = echoed.filter((s) => cycle(s) >= first && cycle(s) <= last);
-    if (r.length < 0.9 * Math.max(recorded.length, echoed.length)) {
+    if (r.length < 0.9 * recorded.length || e.length < 0.75 * echoed.length) {
       fail(`${topic}: only ${r.length} of ${recorded.length} recorded / ${echoed.length} echoed samples overlap`);
     }
     if (r.length !== e.length) fail(`${topic}: cycles ${first}..${last}: ${r.length} recorded, ${e.length} echoed samples`);

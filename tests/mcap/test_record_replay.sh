@@ -143,7 +143,7 @@ echo_ee2=$!
 echo_cmd2=$!
 pids+=("$rec2" "$echo_ee2" "$echo_cmd2")
 wait_for 20 has_line "$tmp/r2rec.err" "pkm record: recording" || fail "pkm record --ros2-names did not start: $(cat "$tmp/r2rec.err")"
-timeout 180 "$pkm" launch sim --lockstep "${ros2[@]}" --demo --demo-duration 1 --out "$tmp/r2demo" \
+timeout 180 "$pkm" launch sim --lockstep "${ros2[@]}" --demo --demo-duration 2 --out "$tmp/r2demo" \
   >"$tmp/r2launch.out" 2>&1 || fail "pkm launch sim --lockstep --ros2-names --demo failed: $(tail -5 "$tmp/r2launch.out")"
 kill -INT "$echo_ee2" "$echo_cmd2"
 wait_for 20 gone "$echo_ee2" && wait_for 20 gone "$echo_cmd2" || fail "pkm echo --ros2-names did not stop on SIGINT"
