@@ -5,9 +5,9 @@
 //  2. the stack's loop latency in real-time mode at 1 kHz (or --period): joint_state k published ->
 //     drive_command k received at the gateway (the gateway's own histogram), late cycles;
 //  3. lock-step throughput of the whole stack in simulated cycles per second;
-// and, beside 1-2, how late each CPU of this machine wakes an absolute-deadline sleep at the
-// period (the floor of the late-cycle rate: a gateway that wakes 500 us late leaves the loop
-// 500 us). Each runs twice: with normal scheduling, and with the services at SCHED_FIFO as
+// and, before and after 2, how late each CPU of this machine wakes an absolute-deadline sleep
+// at the period (the floor of the late-cycle rate: a gateway that wakes 500 us late leaves the
+// loop 500 us). Each runs twice: with normal scheduling, and with the services at SCHED_FIFO as
 // deployed (`--rt-priority`: the loop's three at N, the supervisor at N-10; the ping-pong and
 // the sleepers then run at N). Options:
 // bench_stack --help (generated from Options::declare below).
@@ -54,8 +54,10 @@ dds::ParticipantOptions opts(int domain, const char* name) {
   return o;
 }
 
-// The pong side: answers every JointState with a DriveCommand of the same cycle.
-int pong(int domain, int count) {
+// The pong side: answers every JointState with a DriveCommand of the same cycle; on `cpus`
+// if given (a CPU list: every thread of it, the participant's too).
+int pong(int domain, int count, const char* cpus) {
+  if (cpus != nullptr) process::pinTo(process::parseCpuList(cpus));
   dds::Participant p(opts(domain, "bench-pong"));
   dds::Reader<msg::JointState> in(p, dds::kJointStateTopic, "joint_state_reader");
   dds::Writer<msg::DriveCommand> out(p, dds::kDriveCommandTopic, "drive_command_writer");
@@ -95,12 +97,17 @@ Percentiles percentiles(std::vector<double> v) {
   return {at(0.5), at(0.99), at(0.999), v.back()};
 }
 
-Percentiles pingPong(int domain, int count) {
+// The round trip, ping here and pong in a child. `place`: {} for the kernel's choice, or
+// {pong's CPUs, ping's CPUs}, as the loop is placed (the estimator's CPU, the gateway's).
+Percentiles pingPong(int domain, int count, const std::vector<std::vector<int>>& place) {
   process::Options po;  // this executable as the pong side (output: the bench's own)
   po.argv = {"/proc/self/exe", "--pong", std::to_string(domain), std::to_string(count + 200)};
+  if (!place.empty()) po.argv.push_back(process::formatCpuList(place[0]));
   po.output = process::Options::Output::kInherit;
   process::Process pong_process(std::move(po));
   std::vector<double> rtt;
+  const std::vector<int> allowed = process::allowedCpus();
+  if (!place.empty()) process::pinTo(place[1]);  // this thread, and the participant's below
   {
     dds::Participant p(opts(domain, "bench-ping"));
     dds::Writer<msg::JointState> out(p, dds::kJointStateTopic, "joint_state_writer");
@@ -125,6 +132,7 @@ Percentiles pingPong(int domain, int count) {
       std::this_thread::sleep_for(1ms);  // pace like the 1 kHz loop
     }
   }
+  if (!place.empty()) process::pinTo(allowed);
   if (!pong_process.wait(150s)) pong_process.kill9();  // it gives up by itself after 120 s
   if (rtt.empty()) return {0, 0, 0, 0};
   return percentiles(rtt);
@@ -171,17 +179,17 @@ std::string configWithPeriod(double period) {
 // The platform's own floor for late cycles: how late an absolute-deadline sleep at the stack's
 // period wakes up (at the scheduling in force), the same clock_nanosleep the gateway's
 // real-time loop uses; over half a period late counts (500 us at 1 kHz). One sleeper pinned to
-// each CPU, all at once, as cyclictest -S does: the stalls of this machine are per CPU (a 20 s
-// probe here: CPU 0 stalled 1.6-2.6 ms about every 1.04 s, CPU 1 less often), and the stack's
-// processes run on every CPU, so one unpinned sleeper measured whichever CPU it happened to sit
-// on (floors from 0.058 to 0.210 % against the same loop).
-struct Jitter {
-  int cpu = -1;
-  Percentiles p{};
-  double over_half_period_pct = 0;
+// each CPU, all at once and at the same deadlines, as cyclictest -S does: the stalls of this
+// machine are per CPU (a 20 s probe here: CPU 0 stalled 1.6-2.6 ms about every 1.04 s, CPU 1
+// less often; with no event in the guest's trace over them, and worse with the CPUs kept
+// busy, so they are the host's), and one unpinned sleeper measured whichever CPU it happened
+// to sit on (floors from 0.058 to 0.210 % against the same loop).
+struct Window {
+  std::vector<int> cpus;
+  std::vector<std::vector<double>> late_us;  // [CPU][period]: how late each sleeper woke
 };
 
-Jitter sleepOn(int cpu, double seconds, long long period_ns, const timespec& start) {
+std::vector<double> sleepOn(int cpu, double seconds, long long period_ns, const timespec& start) {
   process::pinTo({cpu});  // this sleeper's thread only
   timespec t = start;
   std::vector<double> late;
@@ -200,30 +208,81 @@ Jitter sleepOn(int cpu, double seconds, long long period_ns, const timespec& sta
         static_cast<double>((now.tv_sec - t.tv_sec) * 1'000'000'000LL + (now.tv_nsec - t.tv_nsec)) /
         1e3);
   }
-  Jitter j;
-  j.cpu = cpu;
-  const double half_us = static_cast<double>(period_ns) / 2e3;
-  j.over_half_period_pct = 100.0 *
-                           static_cast<double>(std::count_if(
-                               late.begin(), late.end(), [&](double x) { return x > half_us; })) /
-                           static_cast<double>(late.size());
-  j.p = percentiles(std::move(late));
-  return j;
+  return late;
 }
 
-// One Jitter per CPU this process may run on, measured at the same time (threads made here
-// inherit the caller's scheduling).
-std::vector<Jitter> wakeUpLateness(double seconds, long long period_ns) {
-  const std::vector<int> cpus = process::allowedCpus();
+// One sleeper per CPU this process may run on, for `seconds` (threads made here inherit the
+// caller's scheduling).
+Window wakeUpLateness(double seconds, long long period_ns) {
+  Window w;
+  w.cpus = process::allowedCpus();
   timespec start{};
   clock_gettime(CLOCK_MONOTONIC, &start);
-  std::vector<Jitter> out(cpus.size());
+  start.tv_sec += 1;  // every sleeper started before the first deadline
+  w.late_us.resize(w.cpus.size());
   std::vector<std::thread> sleepers;
-  for (std::size_t k = 0; k < cpus.size(); ++k) {
-    sleepers.emplace_back([&, k] { out[k] = sleepOn(cpus[k], seconds, period_ns, start); });
+  for (std::size_t k = 0; k < w.cpus.size(); ++k) {
+    sleepers.emplace_back([&, k] { w.late_us[k] = sleepOn(w.cpus[k], seconds, period_ns, start); });
   }
   for (std::thread& s : sleepers) s.join();
-  return out;
+  return w;
+}
+
+double percentOver(const std::vector<double>& v, double limit) {
+  const auto n = std::count_if(v.begin(), v.end(), [&](double x) { return x > limit; });
+  return 100.0 * static_cast<double>(n) / static_cast<double>(std::max<std::size_t>(1, v.size()));
+}
+
+struct Floor {
+  double any_cpu_pct = 0;    // periods in which some CPU woke late: the floor of the loop
+  double worst_cpu_pct = 0;  // the worst single CPU's late wake-ups
+};
+
+// Prints each CPU's wake-up lateness over the windows (measured before and after the loop, so
+// that the floor spans the loop's time: the stall rate drifts over minutes), and the latest of
+// the CPUs at each period. The loop's floor is that "any CPU" rate: the loop needs every CPU it
+// runs on in each cycle (placed, the gateway on one and the estimator and controller on the
+// other; left to the kernel, on both), so a stall on either makes its cycle late.
+Floor reportFloor(const std::vector<Window>& windows, long long period_ns) {
+  const double half_us = static_cast<double>(period_ns) / 2e3;
+  Floor f;
+  const std::vector<int>& cpus = windows.front().cpus;
+  std::vector<double> any;
+  for (std::size_t k = 0; k < cpus.size(); ++k) {
+    std::vector<double> all;
+    std::string each;
+    for (const Window& w : windows) {
+      all.insert(all.end(), w.late_us[k].begin(), w.late_us[k].end());
+      char part[32];
+      std::snprintf(part, sizeof part, "%s%.3f", each.empty() ? "" : ", ",
+                    percentOver(w.late_us[k], half_us));
+      each += part;
+    }
+    const Percentiles p = percentiles(all);
+    const double pct = percentOver(all, half_us);
+    std::printf(
+        "cpu %d wake-up lateness us: p50 %.0f  p99 %.0f  p99.9 %.0f  max %.0f; > %.0f us: "
+        "%.3f %% (before, after: %s)\n",
+        cpus[k], p.p50, p.p99, p.p999, p.max, half_us, pct, each.c_str());
+    f.worst_cpu_pct = std::max(f.worst_cpu_pct, pct);
+  }
+  for (const Window& w : windows) {
+    for (std::size_t i = 0; i < w.late_us.front().size(); ++i) {
+      double latest = 0;
+      for (const std::vector<double>& cpu : w.late_us) latest = std::max(latest, cpu[i]);
+      any.push_back(latest);
+    }
+  }
+  const Percentiles p = percentiles(any);
+  f.any_cpu_pct = percentOver(any, half_us);
+  std::printf(
+      "any CPU (the latest at each period) us: p50 %.0f  p99 %.0f  p99.9 %.0f  max %.0f; "
+      "> %.0f us: %.3f %%\n",
+      p.p50, p.p99, p.p999, p.max, half_us, f.any_cpu_pct);
+  std::printf(
+      "floor (periods in which some CPU woke late): %.3f %%; the worst CPU's alone: %.3f %%\n",
+      f.any_cpu_pct, f.worst_cpu_pct);
+  return f;
 }
 
 struct LoopFigures {
@@ -349,9 +408,9 @@ struct Options {
         app, "bench_stack", "",
         "Whole-stack benchmarks (starts the real service processes; about ten minutes with the\n"
         "defaults): raw Fast DDS ping-pong, the stack's loop latency at its period (1 kHz unless\n"
-        "--period) in real-time mode, each CPU's wake-up lateness at that period (the floor of\n"
-        "the late cycles: the worst CPU's), each with normal scheduling and with SCHED_FIFO;\n"
-        "then lock-step throughput.\n");
+        "--period) in real-time mode, each CPU's wake-up lateness at that period before and\n"
+        "after it (the floor of the late cycles: periods in which some CPU woke late), each\n"
+        "with normal scheduling and with SCHED_FIFO; then lock-step throughput.\n");
     cmdline::value(app, "seconds", seconds, "S", "of the demo circle per loop-latency run")
         ->default_str("60")
         ->check(cmdline::numberIn(1e-9, 1e9, "a positive number"));
@@ -396,7 +455,7 @@ struct Options {
 
 int main(int argc, char** argv) {
   if (argc >= 4 && std::strcmp(argv[1], "--pong") == 0)
-    return pong(std::atoi(argv[2]), std::atoi(argv[3]));
+    return pong(std::atoi(argv[2]), std::atoi(argv[3]), argc >= 5 ? argv[4] : nullptr);
   Options o;
   CLI::App app;
   o.declare(app);
@@ -465,21 +524,12 @@ int main(int argc, char** argv) {
       all_met = false;
       break;
     }
-    // As long as the loop run it is the floor of: the platform's own stalls are rare (about one
-    // a second here), and 10 s of them gave floors from 0.000 to 0.190 % against the same loop.
-    const std::vector<Jitter> jits = wakeUpLateness(seconds, period_ns);
-    std::printf("== platform: %s absolute-deadline sleep, one per CPU, %.0f s, %s\n", rate, seconds,
-                sched);
-    double floor_pct = 0.0;  // the worst CPU's
-    for (const Jitter& jit : jits) {
-      std::printf(
-          "cpu %d wake-up lateness us: p50 %.0f  p99 %.0f  p99.9 %.0f  max %.0f; > %.0f us: "
-          "%.3f %%\n",
-          jit.cpu, jit.p.p50, jit.p.p99, jit.p.p999, jit.p.max,
-          static_cast<double>(period_ns) / 2e3, jit.over_half_period_pct);
-      floor_pct = std::max(floor_pct, jit.over_half_period_pct);
-    }
-    std::printf("floor (the worst CPU's late wake-ups): %.3f %%\n", floor_pct);
+    // Half before the loop and half after it, together as long as the loop: the platform's
+    // stalls are rare (about one a second here), and 10 s of them gave floors from 0.000 to
+    // 0.190 % against the same loop.
+    std::vector<Window> windows{wakeUpLateness(seconds / 2, period_ns)};
+    // Not with DDS Security: a secured service alone on one CPU can livelock (services/README).
+    const bool pin = prio > 0 && o.cpus == "auto" && !secured;
     double three_hops = 0.0;
     if (secured) {
       std::printf(
@@ -489,19 +539,42 @@ int main(int argc, char** argv) {
     } else {
       std::printf("== raw Fast DDS ping-pong, two processes, best effort, %s (%d round trips)\n",
                   sched, pings);
-      const Percentiles raw = pingPong(base + (prio > 0 ? 1 : 0), pings);
-      setScheduling(0);
-      std::printf("round trip us: p50 %.1f  p99 %.1f  p99.9 %.1f  max %.1f\n", raw.p50, raw.p99,
-                  raw.p999, raw.max);
+      const Percentiles raw = pingPong(base + (prio > 0 ? 1 : 0), pings, {});
+      std::printf(
+          "round trip us, the kernel's placement: p50 %.1f  p99 %.1f  p99.9 %.1f  max %.1f\n",
+          raw.p50, raw.p99, raw.p999, raw.max);
       three_hops = 3.0 * raw.p50 / 2.0;
-      std::printf("three raw one-way hops (p50): %.1f us\n", three_hops);
+      // Placed as the loop will be, the reference is the loop's own hops: two between the
+      // gateway's CPU and the other, one within it (left to the kernel, two processes share a
+      // CPU or not from run to run: 148-234 us round trips against the same build).
+      const std::vector<std::vector<int>> place =
+          pin ? process::lastCpus(2) : std::vector<std::vector<int>>{};
+      if (!place.empty()) {
+        const Percentiles placed = pingPong(base + 2, pings, place);
+        std::printf(
+            "round trip us, placed as the loop (ping on CPU %s, pong on CPU %s): p50 %.1f  p99 "
+            "%.1f  p99.9 %.1f  max %.1f\n",
+            process::formatCpuList(place[1]).c_str(), process::formatCpuList(place[0]).c_str(),
+            placed.p50, placed.p99, placed.p999, placed.max);
+        three_hops = 3.0 * placed.p50 / 2.0;
+      }
+      setScheduling(0);
+      std::printf("three raw one-way hops (p50%s): %.1f us\n", place.empty() ? "" : ", placed",
+                  three_hops);
     }
 
     std::printf("== stack loop latency, real-time mode, %s, %.0f s of the demo circle, %s\n", rate,
                 seconds, sched);
-    // Not with DDS Security: a secured service alone on one CPU can livelock (services/README).
-    const LoopFigures f = runLoop(config, seconds, prio, o.cpus == "auto" && !secured);
+    const LoopFigures f = runLoop(config, seconds, prio, pin);
     if (!f.ok) return 1;
+    if (prio > 0 && !setScheduling(prio)) return 1;  // granted a minute ago
+    windows.push_back(wakeUpLateness(seconds / 2, period_ns));
+    setScheduling(0);
+    std::printf(
+        "== platform: %s absolute-deadline sleep, one per CPU, %.0f s before and %.0f s after "
+        "the loop, %s\n",
+        rate, seconds / 2, seconds / 2, sched);
+    const Floor floor = reportFloor(windows, period_ns);
     std::printf("placement: %s\n", f.placement.empty() ? "the kernel's" : f.placement.c_str());
     std::printf("loop latency us: p50 %.0f  p99 %.0f  p99.9 %.0f  max %.0f\n", f.p50, f.p99, f.p999,
                 f.max);
@@ -517,18 +590,27 @@ int main(int argc, char** argv) {
         late_ok ? "met" : "NOT met");
     all_met = all_met && (prio == 0 || (p50_ok && p99_ok && late_ok));
     // Issue 14's targets: at 1 kHz p50 within 1.3x three raw hops, p99.9 below 1 ms, late
-    // cycles at most 1.5x the floor above; at 2 kHz p99 below 400 us, late at most 2x it.
+    // cycles at most 1.5x the floor above; at 2 kHz p99 below 400 us, late at most 2x it. The
+    // floor is the "any CPU" one (reportFloor); the verdict against the worst CPU's alone, the
+    // floor of a loop that ran on one CPU, is printed beside it.
+    const auto against = [&](double factor) {
+      char out[160];
+      std::snprintf(out, sizeof out,
+                    "late <= %.1f x floor (%.3f %%): %s; against the worst CPU's (%.3f %%): %s",
+                    factor, factor * floor.any_cpu_pct,
+                    f.late_pct <= factor * floor.any_cpu_pct ? "met" : "NOT met",
+                    factor * floor.worst_cpu_pct,
+                    f.late_pct <= factor * floor.worst_cpu_pct ? "met" : "NOT met");
+      return std::string(out);
+    };
     if (period_ns == 1'000'000) {
       std::printf(
-          "issue 14 targets: p50 <= 1.3 x three hops (%.0f us): %s; p99.9 < 1000 us: %s; "
-          "late <= 1.5 x floor (%.3f %%): %s\n",
+          "issue 14 targets: p50 <= 1.3 x three hops (%.0f us): %s; p99.9 < 1000 us: %s; %s\n",
           1.3 * three_hops, secured || f.p50 <= 1.3 * three_hops ? "met" : "NOT met",
-          f.p999 < 1000.0 ? "met" : "NOT met", 1.5 * floor_pct,
-          f.late_pct <= 1.5 * floor_pct ? "met" : "NOT met");
+          f.p999 < 1000.0 ? "met" : "NOT met", against(1.5).c_str());
     } else if (period_ns == 500'000) {
-      std::printf("issue 14 targets: p99 < 400 us: %s; late <= 2 x floor (%.3f %%): %s\n",
-                  f.p99 < 400.0 ? "met" : "NOT met", 2 * floor_pct,
-                  f.late_pct <= 2 * floor_pct ? "met" : "NOT met");
+      std::printf("issue 14 targets: p99 < 400 us: %s; %s\n", f.p99 < 400.0 ? "met" : "NOT met",
+                  against(2.0).c_str());
     }
   }
 
