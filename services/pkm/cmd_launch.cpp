@@ -26,6 +26,7 @@
 #include "pkm/process/cpus.hpp"
 #include "pkm/sim/plant_interface.hpp"
 #include "stack_client_names.hpp"
+#include "stack_priorities.hpp"
 
 namespace pkm::cli {
 
@@ -65,8 +66,8 @@ void declareLaunch(CLI::App& c) {
       ->default_str("the source tree's deploy/config/hkust-rig.yaml; can-sim: hkust-rig-can.yaml");
   cmdline::flag(c, "lockstep", "lock-step simulation (the *_lockstep profiles: deeper history)");
   cmdline::value(c, "rt-priority", "N",
-                 "SCHED_FIFO priority of the cyclic services (gateway, estimator, controller, "
-                 "emulator; the supervisor gets N-10), with memory locked; 0 for normal "
+                 "SCHED_FIFO priority of the cyclic services (gateway, controller, emulator; "
+                 "the estimator gets N-2, the supervisor N-10), with memory locked; 0 for normal "
                  "scheduling. Refused (no CAP_SYS_NICE): a warning, and the services run with "
                  "normal scheduling")
       ->default_str(
@@ -318,7 +319,7 @@ int runLaunch(const Args& args) {
         s.name == "gateway" ? cpus.gateway : (s.name == "emulator" ? kAnyCpu : cpus.rest);
     if (!where.empty())
       spec.args.insert(spec.args.end(), {"--cpus", process::formatCpuList(where)});
-    const int prio = s.name == "supervisor" ? std::max(0, rt_priority - 10) : rt_priority;
+    const int prio = stack_client::servicePriority(s.name, rt_priority);
     if (prio > 0) spec.args.insert(spec.args.end(), {"--rt-priority", std::to_string(prio)});
     if (s.name == "gateway" && args.has("plant")) {
       spec.args.insert(spec.args.end(), {"--plant", args.get("plant")});

@@ -14,6 +14,7 @@
 #include "fake_stack.hpp"
 #include "pkm/process/cpus.hpp"
 #include "run_command.hpp"
+#include "stack_priorities.hpp"
 #include "stack_test_util.hpp"
 
 namespace pkm {
@@ -108,10 +109,12 @@ TEST(StackLaunch, StackUpThenCtrlCStopsEveryServiceCleanly) {
   }
   EXPECT_NE(out.find("[launch] stack up: gateway, estimator, controller, supervisor on domain"),
             std::string::npos);
-  // Real-time mode: the cyclic services at SCHED_FIFO 80 by default, the supervisor below.
+  // Real-time mode: the gateway and controller at SCHED_FIFO 80 by default, the estimator 2
+  // below (the controller's Fast DDS threads, at 79, above its cycle), the supervisor 10 below.
   for (const char* r : {"gateway", "estimator", "controller"}) {
     EXPECT_NE(out.find("[" + std::string(r) + "] fake " + r + " up on domain " +
-                       std::to_string(test::testDomain()) + ", rt-priority 80"),
+                       std::to_string(test::testDomain()) + ", rt-priority " +
+                       (std::string("estimator") == r ? "78" : "80")),
               std::string::npos)
         << out;
   }
@@ -122,11 +125,13 @@ TEST(StackLaunch, StackUpThenCtrlCStopsEveryServiceCleanly) {
   EXPECT_NE(out.find("[launch] stopped: every service exited cleanly"), std::string::npos);
   // Placed only when asked (--cpus): every service "cpus any", and no CPUs line.
   for (const char* r : kRoles) {
-    EXPECT_NE(
-        out.find("fake " + std::string(r) + " up on domain " + std::to_string(test::testDomain()) +
-                 ", rt-priority " + (std::string("supervisor") == r ? "70" : "80") +
-                 ", participant profile (default), cpus any\n"),
-        std::string::npos)
+    EXPECT_NE(out.find("fake " + std::string(r) + " up on domain " +
+                       std::to_string(test::testDomain()) + ", rt-priority " +
+                       (std::string("supervisor") == r  ? "70"
+                        : std::string("estimator") == r ? "78"
+                                                        : "80") +
+                       ", participant profile (default), cpus any\n"),
+              std::string::npos)
         << r << "\n"
         << out;
   }
@@ -136,6 +141,32 @@ TEST(StackLaunch, StackUpThenCtrlCStopsEveryServiceCleanly) {
 
 // --cpus G:R places the gateway and the others as asked, none and the default nowhere, auto
 // the gateway on the last CPU and the others on the one before it (one CPU: nowhere).
+// The rule of the priorities, at every N: each service's Fast DDS threads run one below its
+// cycle thread (svc::applyRealtime), so the controller's, which take ee_state, must be above the
+// estimator's cycle thread, which sends it; the supervisor below the loop; all valid SCHED_FIFO
+// priorities, or 0 (normal scheduling) for all at N = 0.
+TEST(StackPriorities, TheControllerTakesEeStateAboveTheEstimatorsCycleAtEveryN) {
+  using stack_client::servicePriority;
+  for (const char* s : {"gateway", "estimator", "controller", "supervisor", "emulator"}) {
+    EXPECT_EQ(servicePriority(s, 0), 0) << s;
+  }
+  for (int n = 1; n <= 99; ++n) {
+    const int gateway = servicePriority("gateway", n),
+              controller = servicePriority("controller", n),
+              estimator = servicePriority("estimator", n),
+              supervisor = servicePriority("supervisor", n);
+    EXPECT_EQ(gateway, n);
+    EXPECT_EQ(controller, n);
+    EXPECT_EQ(servicePriority("emulator", n), n);
+    EXPECT_GE(estimator, 1) << n;
+    if (n >= 3) {
+      EXPECT_GT(controller - 1, estimator) << n;
+    }
+    EXPECT_EQ(supervisor, std::max(0, n - 10)) << n;
+    EXPECT_LT(supervisor, estimator) << n;
+  }
+}
+
 TEST(StackLaunch, TheCpusArePassedOnAsAsked) {
   const std::vector<int> cpus = process::allowedCpus();
   ASSERT_FALSE(cpus.empty());
