@@ -8,8 +8,8 @@
 // and, before and after 2, how late each CPU of this machine wakes an absolute-deadline sleep
 // at the period (the floor of the late-cycle rate: a gateway that wakes 500 us late leaves the
 // loop 500 us). Each runs twice: with normal scheduling, and with the services at SCHED_FIFO as
-// deployed (`--rt-priority`: the gateway and controller at N, the estimator at N-2, the
-// supervisor at N-10; the ping-pong and the sleepers then run at N). Options:
+// deployed (`--rt-priority`: the loop's three at N, the supervisor at N-10, and placed the
+// estimator at N-2; the ping-pong and the sleepers then run at N). Options:
 // bench_stack --help (generated from Options::declare below).
 
 #include <sched.h>
@@ -312,15 +312,15 @@ bool enableAndCircle(test::Stack& stack, double duration) {
 }
 
 // The stack's four services as `pkm launch` deploys them: at the priorities of
-// stack_client::servicePriority (the gateway and controller at rt_priority, the estimator 2
-// below, the supervisor 10 below; 0: normal scheduling for all); in real-time mode with `pin`,
-// as `pkm launch --cpus auto`: the gateway on the last CPU, the others together on the one
-// before it. Returns the placement, for the report ("" if none).
+// stack_client::servicePriority (the loop's three at rt_priority, the supervisor 10 below; 0:
+// normal scheduling for all); in real-time mode with `pin`, as `pkm launch --cpus auto`: the
+// gateway on the last CPU, the others together on the one before it, and then the estimator 2
+// below the controller. Returns the placement, for the report ("" if none).
 std::string startAt(test::Stack& stack, int rt_priority, bool pin) {
   const std::vector<std::vector<int>> last =
       pin && rt_priority > 0 ? process::lastCpus(2) : std::vector<std::vector<int>>{};
   for (const char* name : {"supervisor", "estimator", "controller", "gateway"}) {
-    const int prio = stack_client::servicePriority(name, rt_priority);
+    const int prio = stack_client::servicePriority(name, rt_priority, !last.empty());
     std::vector<std::string> extra;
     if (prio > 0) extra = {"--rt-priority", std::to_string(prio)};
     if (!last.empty()) {
@@ -418,8 +418,8 @@ struct Options {
         ->default_str("5000")
         ->check(cmdline::integerIn(1, 100000000, "an integer 1..100000000"));
     cmdline::value(app, "rt-priority", rt, "P",
-                   "SCHED_FIFO priority of the second runs, 1..99 (the estimator's N-2 and "
-                   "the supervisor's N-10, as deployed)")
+                   "SCHED_FIFO priority of the second runs, 1..99 (the supervisor's N-10, and "
+                   "placed the estimator's N-2, as deployed)")
         ->default_str("80")
         ->check(cmdline::integerIn(1, 99, "an integer 1..99"));
     cmdline::value(app, "only", only, "loop|lockstep", "one part only")

@@ -71,9 +71,8 @@ services:
 
   estimator:
     <<: *pkm-service
-    # 2 below the controller (pkm launch's N-2): see services/stack_client/stack_priorities.hpp.
     command: ["pkm-estimator", "--config", "/etc/pkm/config/${PKM_RIG_CONFIG:-hkust-rig.yaml}",
-              "--dds-profiles", "/etc/pkm/pkm-profiles.xml", "--rt-priority", "78"]
+              "--dds-profiles", "/etc/pkm/pkm-profiles.xml", "--rt-priority", "80"]
 
   controller:
     <<: *pkm-service

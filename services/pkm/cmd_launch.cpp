@@ -66,8 +66,9 @@ void declareLaunch(CLI::App& c) {
       ->default_str("the source tree's deploy/config/hkust-rig.yaml; can-sim: hkust-rig-can.yaml");
   cmdline::flag(c, "lockstep", "lock-step simulation (the *_lockstep profiles: deeper history)");
   cmdline::value(c, "rt-priority", "N",
-                 "SCHED_FIFO priority of the cyclic services (gateway, controller, emulator; "
-                 "the estimator gets N-2, the supervisor N-10), with memory locked; 0 for normal "
+                 "SCHED_FIFO priority of the cyclic services (gateway, estimator, controller, "
+                 "emulator; the supervisor gets N-10, and the estimator N-2 when --cpus puts it "
+                 "on one CPU with the controller), with memory locked; 0 for normal "
                  "scheduling. Refused (no CAP_SYS_NICE): a warning, and the services run with "
                  "normal scheduling")
       ->default_str(
@@ -319,7 +320,7 @@ int runLaunch(const Args& args) {
         s.name == "gateway" ? cpus.gateway : (s.name == "emulator" ? kAnyCpu : cpus.rest);
     if (!where.empty())
       spec.args.insert(spec.args.end(), {"--cpus", process::formatCpuList(where)});
-    const int prio = stack_client::servicePriority(s.name, rt_priority);
+    const int prio = stack_client::servicePriority(s.name, rt_priority, cpus.rest.size() == 1);
     if (prio > 0) spec.args.insert(spec.args.end(), {"--rt-priority", std::to_string(prio)});
     if (s.name == "gateway" && args.has("plant")) {
       spec.args.insert(spec.args.end(), {"--plant", args.get("plant")});

@@ -134,12 +134,10 @@ TEST(Deploy, DockerComposeRunsEveryServiceFromOneImageWithTheRepoProfiles) {
     EXPECT_EQ(args["--config"], kComposeConfig) << name;
     EXPECT_EQ(key(s, "environment")["PKM_CONFIG"].as<std::string>(), kComposeConfig) << name;
     EXPECT_EQ(args["--dds-profiles"], "/etc/pkm/pkm-profiles.xml") << name;
-    // Real time as pkm launch sim: the estimator 2 below the gateway and controller, the
-    // supervisor 10 below, and the capabilities that SCHED_FIFO and mlockall need. No ulimits:
-    // raising RLIMIT_RTPRIO fails to start a container where the host's hard limit is 0.
-    EXPECT_EQ(args["--rt-priority"],
-              name == "supervisor" ? "70" : (name == "estimator" ? "78" : "80"))
-        << name;
+    // Real time as pkm launch sim: the supervisor 10 below the cyclic services, and the
+    // capabilities that SCHED_FIFO and mlockall need. No ulimits: raising RLIMIT_RTPRIO fails
+    // to start a container where the host's hard limit is 0.
+    EXPECT_EQ(args["--rt-priority"], name == "supervisor" ? "70" : "80") << name;
     const std::set<std::string> caps = strings(key(s, "cap_add"));
     EXPECT_TRUE(caps.contains("SYS_NICE") && caps.contains("IPC_LOCK")) << name;
     EXPECT_FALSE(key(s, "ulimits")) << name;
@@ -203,9 +201,7 @@ void expectServiceUnits(const fs::path& dir, const std::string& suffix, const st
     EXPECT_NE(exec.find("--config " + confdir + "/config.yaml"), std::string::npos) << unit;
     EXPECT_NE(exec.find("--dds-profiles " + confdir + "/pkm-profiles.xml"), std::string::npos)
         << unit;
-    EXPECT_NE(exec.find(unit == "pkm-supervisor.service"  ? "--rt-priority 70"
-                        : unit == "pkm-estimator.service" ? "--rt-priority 78"
-                                                          : "--rt-priority 80"),
+    EXPECT_NE(exec.find(unit == "pkm-supervisor.service" ? "--rt-priority 70" : "--rt-priority 80"),
               std::string::npos)
         << unit << ": " << exec;
     EXPECT_EQ(only(keys, "EnvironmentFile"), "-" + confdir + "/pkm.env") << unit;

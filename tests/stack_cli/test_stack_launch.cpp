@@ -109,12 +109,10 @@ TEST(StackLaunch, StackUpThenCtrlCStopsEveryServiceCleanly) {
   }
   EXPECT_NE(out.find("[launch] stack up: gateway, estimator, controller, supervisor on domain"),
             std::string::npos);
-  // Real-time mode: the gateway and controller at SCHED_FIFO 80 by default, the estimator 2
-  // below (the controller's Fast DDS threads, at 79, above its cycle), the supervisor 10 below.
+  // Real-time mode: the cyclic services at SCHED_FIFO 80 by default, the supervisor below.
   for (const char* r : {"gateway", "estimator", "controller"}) {
     EXPECT_NE(out.find("[" + std::string(r) + "] fake " + r + " up on domain " +
-                       std::to_string(test::testDomain()) + ", rt-priority " +
-                       (std::string("estimator") == r ? "78" : "80")),
+                       std::to_string(test::testDomain()) + ", rt-priority 80"),
               std::string::npos)
         << out;
   }
@@ -125,13 +123,11 @@ TEST(StackLaunch, StackUpThenCtrlCStopsEveryServiceCleanly) {
   EXPECT_NE(out.find("[launch] stopped: every service exited cleanly"), std::string::npos);
   // Placed only when asked (--cpus): every service "cpus any", and no CPUs line.
   for (const char* r : kRoles) {
-    EXPECT_NE(out.find("fake " + std::string(r) + " up on domain " +
-                       std::to_string(test::testDomain()) + ", rt-priority " +
-                       (std::string("supervisor") == r  ? "70"
-                        : std::string("estimator") == r ? "78"
-                                                        : "80") +
-                       ", participant profile (default), cpus any\n"),
-              std::string::npos)
+    EXPECT_NE(
+        out.find("fake " + std::string(r) + " up on domain " + std::to_string(test::testDomain()) +
+                 ", rt-priority " + (std::string("supervisor") == r ? "70" : "80") +
+                 ", participant profile (default), cpus any\n"),
+        std::string::npos)
         << r << "\n"
         << out;
   }
@@ -142,28 +138,65 @@ TEST(StackLaunch, StackUpThenCtrlCStopsEveryServiceCleanly) {
 // --cpus G:R places the gateway and the others as asked, none and the default nowhere, auto
 // the gateway on the last CPU and the others on the one before it (one CPU: nowhere).
 // The rule of the priorities, at every N: each service's Fast DDS threads run one below its
-// cycle thread (svc::applyRealtime), so the controller's, which take ee_state, must be above the
-// estimator's cycle thread, which sends it; the supervisor below the loop; all valid SCHED_FIFO
+// cycle thread (svc::applyRealtime). On one CPU with the controller, the estimator's cycle must
+// be below the controller's Fast DDS threads, which take the ee_state it sends; left to the
+// kernel it stays with the loop's others. The supervisor below the loop; all valid SCHED_FIFO
 // priorities, or 0 (normal scheduling) for all at N = 0.
-TEST(StackPriorities, TheControllerTakesEeStateAboveTheEstimatorsCycleAtEveryN) {
+TEST(StackPriorities, TheControllerTakesEeStateAboveTheEstimatorsCycleOnTheirCpu) {
   using stack_client::servicePriority;
-  for (const char* s : {"gateway", "estimator", "controller", "supervisor", "emulator"}) {
-    EXPECT_EQ(servicePriority(s, 0), 0) << s;
-  }
-  for (int n = 1; n <= 99; ++n) {
-    const int gateway = servicePriority("gateway", n),
-              controller = servicePriority("controller", n),
-              estimator = servicePriority("estimator", n),
-              supervisor = servicePriority("supervisor", n);
-    EXPECT_EQ(gateway, n);
-    EXPECT_EQ(controller, n);
-    EXPECT_EQ(servicePriority("emulator", n), n);
-    EXPECT_GE(estimator, 1) << n;
-    if (n >= 3) {
-      EXPECT_GT(controller - 1, estimator) << n;
+  for (const bool shared : {false, true}) {
+    for (const char* s : {"gateway", "estimator", "controller", "supervisor", "emulator"}) {
+      EXPECT_EQ(servicePriority(s, 0, shared), 0) << s;
     }
-    EXPECT_EQ(supervisor, std::max(0, n - 10)) << n;
-    EXPECT_LT(supervisor, estimator) << n;
+    for (int n = 1; n <= 99; ++n) {
+      const int estimator = servicePriority("estimator", n, shared);
+      const int controller = servicePriority("controller", n, shared);
+      EXPECT_EQ(servicePriority("gateway", n, shared), n);
+      EXPECT_EQ(controller, n);
+      EXPECT_EQ(servicePriority("emulator", n, shared), n);
+      EXPECT_GE(estimator, 1) << n;
+      if (!shared) {
+        EXPECT_EQ(estimator, n);
+      } else if (n >= 3) {
+        EXPECT_GT(controller - 1, estimator) << n;
+      }
+      EXPECT_EQ(servicePriority("supervisor", n, shared), std::max(0, n - 10)) << n;
+      EXPECT_LT(servicePriority("supervisor", n, shared), estimator) << n;
+    }
+  }
+}
+
+// In real-time mode, placed with the estimator and controller on one CPU, the estimator gets
+// N-2; on several CPUs (left to the kernel there) N.
+TEST(StackLaunch, TheEstimatorRunsBelowTheControllerWhereTheyShareOneCpu) {
+  const std::vector<int> cpus = process::allowedCpus();
+  ASSERT_FALSE(cpus.empty());
+  const std::string a = std::to_string(cpus.front()), b = std::to_string(cpus.back());
+  const std::string all = process::formatCpuList(cpus);
+  struct Case {
+    std::string cpus, estimator;
+  };
+  for (const Case& c :
+       {Case{b + ":" + a, "78"}, Case{b + ":" + all, cpus.size() == 1 ? "78" : "80"}}) {
+    FakeInstall fake;
+    test::Child launch(fake.launch({"--cpus", c.cpus}), fake.env());
+    ASSERT_TRUE(launch.readUntil("[launch] stack up", kSafety)) << launch.out() << launch.err();
+    ASSERT_EQ(kill(launch.pid(), SIGINT), 0);
+    const int status = launch.wait(kSafety);
+    ASSERT_TRUE(WIFEXITED(status)) << status;
+    EXPECT_EQ(WEXITSTATUS(status), 0) << launch.out() << launch.err();
+    for (const char* r : kRoles) {
+      const std::string prio = std::string("supervisor") == r  ? "70"
+                               : std::string("estimator") == r ? c.estimator
+                                                               : "80";
+      EXPECT_NE(
+          launch.out().find("fake " + std::string(r) + " up on domain " +
+                            std::to_string(test::testDomain()) + ", rt-priority " + prio + ","),
+          std::string::npos)
+          << c.cpus << " " << r << "\n"
+          << launch.out();
+    }
+    expectAllGone(fake.servicePids());
   }
 }
 
