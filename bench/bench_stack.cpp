@@ -313,12 +313,12 @@ bool enableAndCircle(test::Stack& stack, double duration) {
 
 // The stack's four services as `pkm launch` deploys them: at the priorities of
 // stack_client::servicePriority (the loop's three at rt_priority, the supervisor 10 below; 0:
-// normal scheduling for all); in real-time mode with `pin`, as `pkm launch --cpus auto`: the
+// normal scheduling for all); placed with `last`, as `pkm launch --cpus auto`: the
 // gateway on the last CPU, the others together on the one before it, and then the estimator 2
-// below the controller. Returns the placement, for the report ("" if none).
-std::string startAt(test::Stack& stack, int rt_priority, bool pin) {
-  const std::vector<std::vector<int>> last =
-      pin && rt_priority > 0 ? process::lastCpus(2) : std::vector<std::vector<int>>{};
+// below the controller. `last`: {} (not placed) or process::lastCpus(2), {the others' CPU, the
+// gateway's}. Returns the placement, for the report ("" if none).
+std::string startAt(test::Stack& stack, int rt_priority,
+                    const std::vector<std::vector<int>>& last) {
   for (const char* name : {"supervisor", "estimator", "controller", "gateway"}) {
     const int prio = stack_client::servicePriority(name, rt_priority, !last.empty());
     std::vector<std::string> extra;
@@ -337,10 +337,11 @@ std::string startAt(test::Stack& stack, int rt_priority, bool pin) {
 // The stack in real-time mode for `seconds` of the demo circle. The latency percentiles are the
 // gateway's histogram since it started (a second or so of start-up included); late cycles are
 // counted over the measured window only.
-LoopFigures runLoop(const std::string& config, double seconds, int rt_priority, bool pin) {
+LoopFigures runLoop(const std::string& config, double seconds, int rt_priority,
+                    const std::vector<std::vector<int>>& place) {
   LoopFigures f;
   test::Stack stack(config, /*lockstep=*/false);
-  f.placement = startAt(stack, rt_priority, pin);
+  f.placement = startAt(stack, rt_priority, place);
   if (!stack.waitMode(msg::MODE_READY, 60s)) {
     std::printf("stack did not come up\n%s\n", stack.logs().c_str());
     return f;
@@ -373,7 +374,7 @@ LoopFigures runLoop(const std::string& config, double seconds, int rt_priority, 
 
 double runLockstep(const std::string& config, double seconds, int rt_priority) {
   test::Stack stack(config, /*lockstep=*/true);
-  startAt(stack, rt_priority, false);
+  startAt(stack, rt_priority, {});
   if (!stack.waitMode(msg::MODE_READY, 60s) || !enableAndCircle(stack, 1e6)) return 0.0;
   msg::DriveStatus a, b;
   stack.waitFor<msg::DriveStatus>(
@@ -528,8 +529,12 @@ int main(int argc, char** argv) {
     // stalls are rare (about one a second here), and 10 s of them gave floors from 0.000 to
     // 0.190 % against the same loop.
     std::vector<Window> windows{wakeUpLateness(seconds / 2, period_ns)};
-    // Not with DDS Security: a secured service alone on one CPU can livelock (services/README).
-    const bool pin = prio > 0 && o.cpus == "auto" && !secured;
+    // Placed as pkm launch --cpus auto ({the others' CPU, the gateway's}; {} on one CPU), in the
+    // SCHED_FIFO run only. Not with DDS Security: a secured service alone on one CPU can
+    // livelock (services/README).
+    const std::vector<std::vector<int>> place = prio > 0 && o.cpus == "auto" && !secured
+                                                    ? process::lastCpus(2)
+                                                    : std::vector<std::vector<int>>{};
     double three_hops = 0.0;
     if (secured) {
       std::printf(
@@ -547,8 +552,6 @@ int main(int argc, char** argv) {
       // Placed as the loop will be, the reference is the loop's own hops: two between the
       // gateway's CPU and the other, one within it (left to the kernel, two processes share a
       // CPU or not from run to run: 148-234 us round trips against the same build).
-      const std::vector<std::vector<int>> place =
-          pin ? process::lastCpus(2) : std::vector<std::vector<int>>{};
       if (!place.empty()) {
         const Percentiles placed = pingPong(base + 2, pings, place);
         std::printf(
@@ -565,7 +568,7 @@ int main(int argc, char** argv) {
 
     std::printf("== stack loop latency, real-time mode, %s, %.0f s of the demo circle, %s\n", rate,
                 seconds, sched);
-    const LoopFigures f = runLoop(config, seconds, prio, pin);
+    const LoopFigures f = runLoop(config, seconds, prio, place);
     if (!f.ok) return 1;
     if (prio > 0 && !setScheduling(prio)) return 1;  // granted a minute ago
     windows.push_back(wakeUpLateness(seconds / 2, period_ns));
