@@ -215,6 +215,18 @@ int runDemo(dds::Participant& participant, const DemoOptions& o, const DemoLog& 
     const auto ready = commander.waitForState(
         [](const msg::SupervisorState& s) { return s.mode() != msg::MODE_INIT; });
     if (!ready) throw std::runtime_error("the supervisor did not leave INIT");
+    // The report is made of what these readers receive: a writer sends to a reader only
+    // once it has discovered it, which can take a discovery round trip after the stack is up.
+    const std::vector<std::string> recorded = {"joint_state", "ee_state", "drive_status"};
+    if (!mon.waitForSamples(recorded, o.timeout, &stop)) {
+      std::string silent;
+      for (const auto& k : recorded) {
+        if (mon.stats(k).samples == 0) silent += (silent.empty() ? "" : ", ") + k;
+      }
+      if (stop) throw std::runtime_error("stopped");
+      throw std::runtime_error("no " + silent + " sample reached pkm within " +
+                               fmt("%.3g", o.timeout.count() * 1e-3) + " s of the stack being up");
+    }
     log(std::string("demo: supervisor mode ") + modeName(ready->mode()) + ", enabling", false);
     const OperatorResult en = commander.operate(msg::OPERATOR_ENABLE);
     log(std::string("demo: enabled, mode ") + modeName(en.state.mode()), false);

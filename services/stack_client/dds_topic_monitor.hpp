@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <atomic>
 #include <chrono>
+#include <condition_variable>
 #include <cstdint>
 #include <deque>
 #include <functional>
@@ -16,6 +17,7 @@
 #include <optional>
 #include <string>
 #include <thread>
+#include <vector>
 
 #include "pkm/dds/endpoint.hpp"
 
@@ -49,6 +51,7 @@ class TopicMonitor {
   void add(const std::string& key, const std::string& topic, const std::string& profile,
            std::function<void(const T&)> on_sample = {}) {
     auto ch = std::make_unique<Channel<T>>(participant_, topic, profile, std::move(on_sample));
+    ch->arrival = &arrival_;
     ch->start();
     channels_[key] = std::move(ch);
   }
@@ -65,12 +68,39 @@ class TopicMonitor {
     return ch.latest;
   }
 
+  /// Waits until every key in `keys` has had at least one sample, for at most `timeout` (and
+  /// no longer than until *stop, if given, turns true). True when they all have. A matched
+  /// writer alone is not enough for a caller that records what a topic carries: until the
+  /// writer has also discovered this reader, it sends it nothing.
+  bool waitForSamples(const std::vector<std::string>& keys, std::chrono::milliseconds timeout,
+                      const std::atomic<bool>* stop = nullptr) const {
+    const auto until = std::chrono::steady_clock::now() + timeout;
+    std::unique_lock lock(arrival_.mutex);
+    for (;;) {
+      const bool all = std::all_of(keys.begin(), keys.end(), [this](const std::string& k) {
+        std::lock_guard ch_lock(channel(k).mutex);
+        return channel(k).has_sample;
+      });
+      if (all) return true;
+      if ((stop && *stop) || std::chrono::steady_clock::now() >= until) return false;
+      // Woken by every arrival; the 50 ms bound only lets *stop be seen.
+      arrival_.cv.wait_until(
+          lock, std::min(until, std::chrono::steady_clock::now() + std::chrono::milliseconds(50)));
+    }
+  }
+
   /// Stops and joins every thread (also done by the destructor).
   void stop() {
     for (auto& [key, ch] : channels_) ch->stopThread();
   }
 
  private:
+  /// Signalled on every arrival, for waitForSamples.
+  struct Arrival {
+    std::mutex mutex;
+    std::condition_variable cv;
+  };
+
   struct ChannelBase {
     virtual ~ChannelBase() = default;
     virtual TopicStats stats() const = 0;
@@ -81,6 +111,7 @@ class TopicMonitor {
     std::int64_t last_ns = 0;
     std::deque<std::int64_t> arrivals;  ///< within the last second
     std::int64_t started_ns = 0;
+    Arrival* arrival = nullptr;  ///< the monitor's
 
     void arrived(std::int64_t now) {  // under mutex
       ++samples;
@@ -134,6 +165,11 @@ class TopicMonitor {
             has_sample = true;
             arrived(steadyNs());
           }
+          {
+            // Taken, so that a waiter between its check and its wait cannot miss this one.
+            std::lock_guard arrival_lock(arrival->mutex);
+          }
+          arrival->cv.notify_all();
           if (on_sample) on_sample(sample);
         }
       }
@@ -149,6 +185,7 @@ class TopicMonitor {
   const ChannelBase& channel(const std::string& key) const { return *channels_.at(key); }
 
   dds::Participant& participant_;
+  mutable Arrival arrival_;  // before channels_: outlives their threads
   std::map<std::string, std::unique_ptr<ChannelBase>> channels_;
 };
 

@@ -7,6 +7,7 @@
 //   PKM_FAKE_EXIT=ROLE:CODE     ROLE exits with CODE after 50 steps
 //   PKM_FAKE_STUBBORN=ROLE      ROLE ignores SIGINT / SIGTERM
 //   PKM_FAKE_REJECT=1           the supervisor rejects every trajectory
+//   PKM_FAKE_SILENT=ROLE        ROLE's writers exist but it publishes nothing
 
 #include <unistd.h>
 
@@ -129,6 +130,10 @@ int main(int argc, char** argv) {
       supervisor->step();  // waits up to 10 ms for commands
     } else {
       std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+    if (env("PKM_FAKE_SILENT") == role) {
+      ++steps;
+      continue;
     }
     if (gateway) gateway->step();
     if (estimator) estimator->step();

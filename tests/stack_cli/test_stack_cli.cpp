@@ -11,6 +11,7 @@
 #include <nlohmann/json.hpp>
 
 #include "dds_commander.hpp"
+#include "dds_topic_monitor.hpp"
 #include "fake_stack.hpp"
 #include "run_command.hpp"
 #include "stack_test_util.hpp"
@@ -490,6 +491,37 @@ TEST(StackCliStatus, WaitReadyReportsWhatIsMissing) {
   expectCleanError(all, 1, "ee_state writer (estimator)");
   expectCleanError(pkm("status --wait-ready --services nope" + dom()), 2, "unknown service 'nope'");
   expectCleanError(pkm("status --services supervisor" + dom()), 2, "go with --wait-ready");
+}
+
+// ------------------------------------------------------------------------ topic monitor
+
+// waitForSamples is what the demo waits on before it records: true only once every named
+// topic has delivered a sample to the monitor, false at the timeout or on stop.
+TEST(StackCliMonitor, WaitForSamplesReturnsOnceEveryNamedTopicHasDeliveredOne) {
+  dds::Participant observer(test::testParticipant("monitor-observer"));
+  stack_client::TopicMonitor mon(observer);
+  mon.add<msg::EndEffectorState>("ee_state", dds::kEeStateTopic, "ee_state_reader");
+  mon.add<msg::DriveStatus>("drive_status", dds::kDriveStatusTopic, "drive_status_reader");
+  EXPECT_FALSE(mon.waitForSamples({"ee_state"}, 100ms)) << "no writer yet";
+  std::atomic<bool> stop{true};
+  EXPECT_FALSE(mon.waitForSamples({"ee_state"}, std::chrono::hours(1), &stop))
+      << "returns on stop, not at the timeout";
+
+  dds::Participant p(test::testParticipant("monitor-estimator"));
+  test::FakeEstimator estimator(p);
+  std::atomic<bool> done{false};
+  std::thread publisher([&] {
+    while (!done) {
+      estimator.step();
+      std::this_thread::sleep_for(5ms);  // its rate, not a synchronisation
+    }
+  });
+  EXPECT_TRUE(mon.waitForSamples({"ee_state"}, 20s));
+  EXPECT_GT(mon.stats("ee_state").samples, 0u);
+  EXPECT_FALSE(mon.waitForSamples({"ee_state", "drive_status"}, 100ms))
+      << "drive_status has no writer";
+  done = true;
+  publisher.join();
 }
 
 }  // namespace

@@ -484,6 +484,29 @@ TEST(StackLaunch, DemoFailsWhenTheSupervisorRejectsTheCircle) {
   expectAllGone(fake.servicePids());
 }
 
+// An estimator whose ee_state writer is matched but sends nothing: the stack is up, and the
+// demo does not start a run it could not record; it says which topic stayed silent.
+TEST(StackLaunch, DemoFailsBeforeEnablingWhenATopicItRecordsStaysSilent) {
+  FakeInstall fake;
+  const fs::path out = fake.root / "demo";
+  test::Child launch(
+      fake.launch({"--demo", "--demo-duration", "0.5", "--out", out.string(), "--timeout", "1"}),
+      fake.env({"PKM_FAKE_SILENT=estimator"}));
+  const int status = launch.wait(kSafety);
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 1) << launch.out() << launch.err();
+  EXPECT_NE(launch.out().find("[launch] stack up"), std::string::npos) << launch.out();
+  EXPECT_EQ(launch.out().find("enabling"), std::string::npos) << launch.out();
+  EXPECT_NE(launch.err().find("no ee_state sample reached pkm within 1 s of the stack being up"),
+            std::string::npos)
+      << launch.err();
+  const json r = readJson(out / "report.json");
+  EXPECT_FALSE(r["passed"]);
+  ASSERT_EQ(r["failures"].size(), 1u) << r.dump(2);
+  EXPECT_EQ(r["failures"][0], "no ee_state sample reached pkm within 1 s of the stack being up");
+  expectAllGone(fake.servicePids());
+}
+
 void expectCleanError(const test::CommandResult& r, int code, const std::string& needle) {
   EXPECT_EQ(r.exit_code, code) << r.err;
   EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
