@@ -217,7 +217,8 @@ int runDemo(dds::Participant& participant, const DemoOptions& o, const DemoLog& 
     if (!ready) throw std::runtime_error("the supervisor did not leave INIT");
     // The report is made of what these readers receive: a writer sends to a reader only
     // once it has discovered it, which can take a discovery round trip after the stack is up.
-    const std::vector<std::string> recorded = {"joint_state", "ee_state", "drive_status"};
+    const std::vector<std::string> recorded = {"joint_state", "ee_state", "controller_status",
+                                               "drive_status"};
     if (!mon.waitForSamples(recorded, o.timeout, &stop)) {
       std::string silent;
       for (const auto& k : recorded) {
