@@ -65,20 +65,19 @@ void declareCircle(CLI::App& c) {
 
 namespace {
 
-// Waits until the monitor's ControllerStatus reader has matched a writer (a controller is
-// there); throws naming the topic after `timeout`.
-void waitForControllerStatusWriter(const TopicMonitor& monitor, const dds::Participant& participant,
-                                   std::chrono::milliseconds timeout, const std::string& shown) {
-  const auto until = std::chrono::steady_clock::now() + timeout;
-  while (monitor.stats("controller_status").writers < 1) {
-    if (std::chrono::steady_clock::now() >= until) {
-      throw std::runtime_error("no controller on DDS domain " +
-                               std::to_string(participant.domain()) + ": no writer of " +
-                               dds::kControllerStatusTopic + " matched within " + shown +
-                               " s (--wait follows the controller)");
-    }
-    std::this_thread::sleep_for(std::chrono::milliseconds(20));  // discovery has no event here
-  }
+// Waits until the monitor's ControllerStatus reader has had a sample (a controller is there
+// and sends to this reader: a matched writer sends nothing until it has discovered the reader
+// too); throws naming the topic after `timeout`.
+void waitForControllerStatus(const TopicMonitor& monitor, const dds::Participant& participant,
+                             std::chrono::milliseconds timeout, const std::string& shown) {
+  if (monitor.waitForSamples({"controller_status"}, timeout)) return;
+  const std::string what = monitor.stats("controller_status").writers < 1
+                               ? std::string("no writer of ") + dds::kControllerStatusTopic +
+                                     " matched within " + shown + " s"
+                               : std::string("its ") + dds::kControllerStatusTopic +
+                                     " writer matched but sent nothing within " + shown + " s";
+  throw std::runtime_error("no controller on DDS domain " + std::to_string(participant.domain()) +
+                           ": " + what + " (--wait follows the controller)");
 }
 
 int runTrajectory(const Args& args, msg::Trajectory traj) {
@@ -97,12 +96,12 @@ int runTrajectory(const Args& args, msg::Trajectory traj) {
                                     "supervisor_state_reader");
   Commander commander(participant, timeout);
   if (wait) {
-    // --wait follows the controller's ControllerStatus, so the controller must be matched
-    // before the trajectory goes out: this participant is new, and the supervisor's state
-    // (which Commander waits for) can arrive before the controller's writer has matched.
+    // --wait follows the controller's ControllerStatus, so the controller must be sending to
+    // this reader before the trajectory goes out: this participant is new, and the supervisor's
+    // state (which Commander waits for) can arrive before the controller's writer has matched.
     // Deciding "no controller" from the matched count at the verdict lost the first circle
     // after start-up in 1 of 3 tries.
-    waitForControllerStatusWriter(monitor, participant, timeout, args.get("timeout", "5"));
+    waitForControllerStatus(monitor, participant, timeout, args.get("timeout", "5"));
   } else {
     // Without --wait a controller is not required, but one that is there must get the
     // trajectory: give its participant a second to be discovered.

@@ -400,6 +400,23 @@ TEST(StackCliTrajectory, WaitWithoutAControllerSendsNothingAndSaysSo) {
   EXPECT_TRUE(fake.supervisor().trajectories().empty()) << "--wait sends only to a controller";
 }
 
+// A controller_status writer that is matched but sends nothing is no controller to follow
+// either: --wait needs a first sample before it sends the trajectory.
+TEST(StackCliTrajectory, WaitWithASilentControllerSendsNothingAndSaysSo) {
+  FakeStackThread fake;
+  dds::Participant p(test::testParticipant("silent-controller"));
+  dds::Writer<msg::ControllerStatus> silent(p, dds::kControllerStatusTopic,
+                                            "controller_status_writer");
+  const auto r =
+      pkm("circle --center 0.3,0 --radius 0.05 --frequency 1 --duration 1 --wait "
+          "--timeout 5" +
+          dom());
+  expectCleanError(r, 1,
+                   "its pkm/controller_status writer matched but sent nothing within 5 s "
+                   "(--wait follows the controller)");
+  EXPECT_TRUE(fake.supervisor().trajectories().empty());
+}
+
 TEST(StackCliTrajectory, WaitFollowsTheControllerAndReportsTheTrackingError) {
   FakeStackThread fake({}, /*with_controller=*/true);
   const auto r = pkm("move --x 0.3 --y 0.05 --duration 0.5 --wait --json --timeout 10" + dom());
