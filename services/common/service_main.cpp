@@ -207,7 +207,11 @@ namespace {
 int g_cycle_priority = 0;  // what enterCycle() lifts the cycle thread to (0: nothing)
 }  // namespace
 
-RealtimeResult applyRealtime(int priority) {
+bool everyThreadAlike(const ServiceArgs& args, const std::vector<int>& allowed_cpus) {
+  return !args.security.empty() && allowed_cpus.size() == 1;
+}
+
+RealtimeResult applyRealtime(int priority, bool every_thread_alike) {
   RealtimeResult r;
   if (priority <= 0) return r;
   r.requested = true;
@@ -217,10 +221,16 @@ RealtimeResult applyRealtime(int priority) {
   sched_param sp{};
   sp.sched_priority = std::min(priority, sched_get_priority_max(SCHED_FIFO));
   const int cycle = sp.sched_priority;
-  sp.sched_priority = std::max(cycle - 1, sched_get_priority_min(SCHED_FIFO));  // DDS threads
+  if (!every_thread_alike) {
+    sp.sched_priority = std::max(cycle - 1, sched_get_priority_min(SCHED_FIFO));  // DDS threads
+  }
   r.granted = sched_setscheduler(0, SCHED_FIFO, &sp) == 0;
   const int sched_errno = r.granted ? 0 : errno;
-  if (r.granted) {
+  if (r.granted && every_thread_alike) {
+    g_cycle_priority = 0;  // enterCycle(): the cycle stays with its DDS threads
+    r.message = "real-time: SCHED_FIFO priority " + std::to_string(cycle) +
+                " for every thread, its DDS threads alike (DDS Security on one CPU)";
+  } else if (r.granted) {
     g_cycle_priority = cycle;
     r.message = "real-time: SCHED_FIFO priority " + std::to_string(cycle) + " (its DDS threads " +
                 std::to_string(sp.sched_priority) + ")";
@@ -298,7 +308,8 @@ int runService(const char* name, const ServiceHelp& help, int argc, char** argv,
     if (const std::string pinned = applyCpus(args.cpus); !pinned.empty()) {
       spdlog::info("{}: {}", name, pinned);
     }
-    const RealtimeResult rt = applyRealtime(args.rt_priority);
+    const RealtimeResult rt =
+        applyRealtime(args.rt_priority, everyThreadAlike(args, process::allowedCpus()));
     if (rt.requested) {
       if (rt.granted && rt.memory_locked) {
         spdlog::info("{}: {}", name, rt.message);

@@ -65,9 +65,21 @@ struct RealtimeResult {
 /// to `priority` itself, one above every thread of its own participant: a Fast DDS thread
 /// busy on the same CPU (discovery, timers, a receive thread) cannot hold the cycle back,
 /// and the receive threads stay real-time, above everything with normal scheduling.
+///
+/// `every_thread_alike` (runService: DDS Security, and one CPU for the whole process) puts
+/// every thread at `priority` and enterCycle() lifts nothing. A secured write runs OpenSSL on
+/// the cycle thread, and OpenSSL's locks are glibc rwlocks, whose acquire spins while another
+/// thread is between two steps of its own. On one CPU a spinner above that thread never lets
+/// it finish: the secured gateway's cycle spun so, for good, in 1 of about 15 real-time demos.
+/// Among equals none is preempted by another, and a thread preempted by a higher one resumes
+/// before its equals, so none can be caught between two steps while another spins.
+///
 /// Refusal (EPERM without CAP_SYS_NICE, for example) is not an error: the node runs with
 /// normal scheduling and says so. priority 0 does nothing.
-RealtimeResult applyRealtime(int priority);
+RealtimeResult applyRealtime(int priority, bool every_thread_alike = false);
+
+/// Whether a service gives every thread one priority (applyRealtime): secured, on one CPU.
+bool everyThreadAlike(const ServiceArgs& args, const std::vector<int>& allowed_cpus);
 
 /// The calling thread (the node's cycle) to the priority applyRealtime() was asked for;
 /// nothing when it was not granted; refused (a RLIMIT_RTPRIO of priority - 1), one warning.

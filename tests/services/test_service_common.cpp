@@ -202,6 +202,57 @@ TEST(Realtime, ReportsWhatIsInForce) {
   EXPECT_EQ(ok, 'y');
 }
 
+// Secured and on one CPU, every thread of a service runs at the one priority: the case of the
+// secured gateway whose cycle spun on an OpenSSL lock its own receive thread held below it.
+TEST(Realtime, EveryThreadAlikeOnlyWhenSecuredOnOneCpu) {
+  ServiceArgs a;
+  EXPECT_FALSE(everyThreadAlike(a, {1})) << "unsecured";
+  a.security = "/etc/pkm/pki";
+  EXPECT_TRUE(everyThreadAlike(a, {1}));
+  EXPECT_FALSE(everyThreadAlike(a, {0, 1})) << "two CPUs: the receive thread runs on the other";
+}
+
+// As ReportsWhatIsInForce, with every thread alike: the participant's threads inherit the
+// cycle's own priority and enterCycle() changes nothing.
+TEST(Realtime, EveryThreadAlikeGivesTheDdsThreadsTheCyclesPriority) {
+  int fds[2];
+  ASSERT_EQ(pipe(fds), 0);
+  const pid_t child = fork();
+  ASSERT_GE(child, 0);
+  if (child == 0) {
+    const RealtimeResult r = applyRealtime(10, /*every_thread_alike=*/true);
+    sched_param sp{};
+    sched_getparam(0, &sp);
+    int inherited = -1;
+    std::thread([&] {
+      sched_param t{};
+      sched_getparam(0, &t);
+      inherited = t.sched_priority;
+    }).join();
+    enterCycle();
+    sched_param cycle{};
+    sched_getparam(0, &cycle);
+    const char ok =
+        (r.requested &&
+         (!r.granted ||
+          (sp.sched_priority == 10 && inherited == 10 && cycle.sched_priority == 10)) &&
+         r.message.find(r.granted ? "SCHED_FIFO priority 10 for every thread, its DDS threads alike"
+                                  : "refused") != std::string::npos)
+            ? 'y'
+            : 'n';
+    const ssize_t w = write(fds[1], &ok, 1);
+    _exit(w == 1 ? 0 : 1);
+  }
+  close(fds[1]);
+  char ok = '?';
+  EXPECT_EQ(read(fds[0], &ok, 1), 1);
+  close(fds[0]);
+  int status = 0;
+  waitpid(child, &status, 0);
+  EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0);
+  EXPECT_EQ(ok, 'y');
+}
+
 SafetyLimits limits() {
   SafetyLimits l;
   l.num_drives = 3;
