@@ -427,8 +427,8 @@ struct Options {
         ->check(cmdline::oneOf({"loop", "lockstep"}, "loop or lockstep"));
     cmdline::value(app, "cpus", cpus, "auto|none",
                    "the services' CPUs in the SCHED_FIFO loop run: as pkm launch --cpus auto "
-                   "(the gateway on the last CPU, the others on the one before it; not with "
-                   "--security), or none (the kernel's choice, as with normal scheduling)")
+                   "(the gateway on the last CPU, the others on the one before it), or none "
+                   "(the kernel's choice, as with normal scheduling)")
         ->default_str("auto")
         ->check(cmdline::oneOf({"auto", "none"}, "auto or none"));
     cmdline::value(app, "period", period, "S",
@@ -530,11 +530,10 @@ int main(int argc, char** argv) {
     // 0.190 % against the same loop.
     std::vector<Window> windows{wakeUpLateness(seconds / 2, period_ns)};
     // Placed as pkm launch --cpus auto ({the others' CPU, the gateway's}; {} on one CPU), in the
-    // SCHED_FIFO run only. Not with DDS Security: a secured service alone on one CPU can
-    // livelock (services/README).
-    const std::vector<std::vector<int>> place = prio > 0 && o.cpus == "auto" && !secured
-                                                    ? process::lastCpus(2)
-                                                    : std::vector<std::vector<int>>{};
+    // SCHED_FIFO run only (secured too: each secured service then runs every thread at one
+    // priority, svc::applyRealtime).
+    const std::vector<std::vector<int>> place =
+        prio > 0 && o.cpus == "auto" ? process::lastCpus(2) : std::vector<std::vector<int>>{};
     double three_hops = 0.0;
     if (secured) {
       std::printf(

@@ -229,7 +229,7 @@ RealtimeResult applyRealtime(int priority, bool every_thread_alike) {
   if (r.granted && every_thread_alike) {
     g_cycle_priority = 0;  // enterCycle(): the cycle stays with its DDS threads
     r.message = "real-time: SCHED_FIFO priority " + std::to_string(cycle) +
-                " for every thread, its DDS threads alike (DDS Security on one CPU)";
+                " for every thread, its DDS threads alike (secured, on one CPU)";
   } else if (r.granted) {
     g_cycle_priority = cycle;
     r.message = "real-time: SCHED_FIFO priority " + std::to_string(cycle) + " (its DDS threads " +

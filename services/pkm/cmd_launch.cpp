@@ -79,9 +79,8 @@ void declareLaunch(CLI::App& c) {
                  "the estimator, controller and supervisor together on the one before it (the "
                  "loop's middle hop then stays on one CPU; the emulator is not placed; one CPU: "
                  "nothing placed); G:R the gateway on CPU list G and the others on R, as "
-                 "taskset -c writes them (e.g. 3:2 or 3:1-2); none leaves it to the kernel. A "
-                 "service alone on one CPU can livelock with DDS Security (services/README.md)")
-      ->default_str("none");
+                 "taskset -c writes them (e.g. 3:2 or 3:1-2); none leaves it to the kernel")
+      ->default_str("auto with SCHED_FIFO (--rt-priority above 0), none otherwise");
   cmdline::value(c, "plant", "model|mujoco",
                  "sim: the sim gateway's plant, the project's model of the mechanism or MuJoCo "
                  "built from the same config")
@@ -247,7 +246,8 @@ int runLaunch(const Args& args) {
     }
     rt_priority = std::stoi(v);
   }
-  const Placement cpus = placement(args.get("cpus", "none"));
+  // Placed by default where it was measured to pay: SCHED_FIFO (bench/README.md).
+  const Placement cpus = placement(args.get("cpus", rt_priority > 0 ? "auto" : "none"));
   std::string cycles;
   if (args.has("cycles")) {
     cycles = args.get("cycles");

@@ -109,39 +109,67 @@ TEST(StackLaunch, StackUpThenCtrlCStopsEveryServiceCleanly) {
   }
   EXPECT_NE(out.find("[launch] stack up: gateway, estimator, controller, supervisor on domain"),
             std::string::npos);
-  // Real-time mode: the cyclic services at SCHED_FIFO 80 by default, the supervisor below.
-  for (const char* r : {"gateway", "estimator", "controller"}) {
-    EXPECT_NE(out.find("[" + std::string(r) + "] fake " + r + " up on domain " +
-                       std::to_string(test::testDomain()) + ", rt-priority 80"),
-              std::string::npos)
-        << out;
-  }
-  EXPECT_NE(out.find("fake supervisor up on domain " + std::to_string(test::testDomain()) +
-                     ", rt-priority 70"),
-            std::string::npos)
-      << out;
   EXPECT_NE(out.find("[launch] stopped: every service exited cleanly"), std::string::npos);
-  // Placed only when asked (--cpus): every service "cpus any", and no CPUs line.
+  // Real-time mode: the cyclic services at SCHED_FIFO 80 by default, the supervisor below, and
+  // placed as --cpus auto (the gateway on the last CPU, the others on the one before it, the
+  // estimator there at N-2); on one CPU nothing is placed and the estimator keeps N.
+  const std::vector<int> cpus = process::allowedCpus();
+  const bool placed = cpus.size() >= 2;
+  const std::string gateway = placed ? std::to_string(cpus.back()) : "any";
+  const std::string rest = placed ? std::to_string(cpus[cpus.size() - 2]) : "any";
   for (const char* r : kRoles) {
-    EXPECT_NE(
-        out.find("fake " + std::string(r) + " up on domain " + std::to_string(test::testDomain()) +
-                 ", rt-priority " + (std::string("supervisor") == r ? "70" : "80") +
-                 ", participant profile (default), cpus any\n"),
-        std::string::npos)
+    const std::string role = r;
+    const std::string prio = role == "supervisor"              ? "70"
+                             : (role == "estimator" && placed) ? "78"
+                                                               : "80";
+    EXPECT_NE(out.find("fake " + role + " up on domain " + std::to_string(test::testDomain()) +
+                       ", rt-priority " + prio + ", participant profile (default), cpus " +
+                       (role == "gateway" ? gateway : rest) + "\n"),
+              std::string::npos)
         << r << "\n"
         << out;
   }
-  EXPECT_EQ(out.find("[launch] CPUs:"), std::string::npos) << out;
+  EXPECT_EQ(out.find("[launch] CPUs: gateway " + gateway + "; estimator, controller, supervisor " +
+                     rest + "\n") != std::string::npos,
+            placed)
+      << out;
   expectAllGone(pids);
 }
 
-// --cpus G:R places the gateway and the others as asked, none and the default nowhere, auto
-// the gateway on the last CPU and the others on the one before it (one CPU: nowhere).
-// The rule of the priorities, at every N: each service's Fast DDS threads run one below its
-// cycle thread (svc::applyRealtime). On one CPU with the controller, the estimator's cycle must
-// be below the controller's Fast DDS threads, which take the ee_state it sends; left to the
-// kernel it stays with the loop's others. The supervisor below the loop; all valid SCHED_FIFO
-// priorities, or 0 (normal scheduling) for all at N = 0.
+// Placement is a default of SCHED_FIFO only: --cpus none in real-time mode, and
+// --rt-priority 0, leave every service to the kernel.
+TEST(StackLaunch, NoneOrNormalSchedulingPlacesNothing) {
+  for (const std::vector<std::string>& args : {std::vector<std::string>{"--cpus", "none"},
+                                               std::vector<std::string>{"--rt-priority", "0"}}) {
+    FakeInstall fake;
+    test::Child launch(fake.launch(args), fake.env());
+    ASSERT_TRUE(launch.readUntil("[launch] stack up", kSafety)) << launch.out() << launch.err();
+    ASSERT_EQ(kill(launch.pid(), SIGINT), 0);
+    const int status = launch.wait(kSafety);
+    ASSERT_TRUE(WIFEXITED(status)) << status;
+    EXPECT_EQ(WEXITSTATUS(status), 0) << launch.out() << launch.err();
+    const std::string n = args[1] == "0" ? "0" : "80";
+    for (const char* r : kRoles) {
+      const std::string prio = std::string("supervisor") == r && n != "0" ? "70" : n;
+      EXPECT_NE(launch.out().find("fake " + std::string(r) + " up on domain " +
+                                  std::to_string(test::testDomain()) + ", rt-priority " + prio +
+                                  ", participant profile (default), cpus any\n"),
+                std::string::npos)
+          << args[0] << " " << args[1] << " " << r << "\n"
+          << launch.out();
+    }
+    EXPECT_EQ(launch.out().find("[launch] CPUs:"), std::string::npos) << launch.out();
+    expectAllGone(fake.servicePids());
+  }
+}
+
+// --cpus G:R places the gateway and the others as asked, none and the lock-step default nowhere,
+// auto the gateway on the last CPU and the others on the one before it (one CPU: nowhere). The rule
+// of the priorities, at every N: each service's Fast DDS threads run one below its cycle thread
+// (svc::applyRealtime). On one CPU with the controller, the estimator's cycle must be below the
+// controller's Fast DDS threads, which take the ee_state it sends; left to the kernel it stays with
+// the loop's others. The supervisor below the loop; all valid SCHED_FIFO priorities, or 0 (normal
+// scheduling) for all at N = 0.
 TEST(StackPriorities, TheControllerTakesEeStateAboveTheEstimatorsCycleOnTheirCpu) {
   using stack_client::servicePriority;
   for (const bool shared : {false, true}) {
