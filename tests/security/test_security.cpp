@@ -6,6 +6,8 @@
 // expired, not yet valid, tampered or foreign-signed documents, no grant, missing files) are
 // refused with exit 1 and one line naming the file, before Fast DDS sees them.
 
+#include <sched.h>
+
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -29,6 +31,7 @@
 
 #include "pkm/dds/endpoint.hpp"
 #include "pkm/dds/security.hpp"
+#include "pkm/process/cpus.hpp"
 #include "run_command.hpp"
 #include "stack_test_util.hpp"
 
@@ -682,6 +685,77 @@ TEST(SecuredDiscovery, AMulticastProfileWithSecurityIsWarnedAboutAtStartUp) {
       EXPECT_NE(said.find("warning: participant profile 'pkm_participant' " + warning),
                 std::string::npos)
           << said;
+    }
+    kill(estimator.pid(), SIGINT);
+    estimator.wait(kSafety);
+  }
+}
+
+// (tid, policy, rt_priority) of every thread of `pid`, from /proc/PID/task/TID/stat (fields 41
+// and 40, counted after the command name's closing parenthesis).
+struct ThreadSched {
+  int tid, policy, rt_priority;
+};
+std::vector<ThreadSched> threadsOf(pid_t pid) {
+  std::vector<ThreadSched> out;
+  for (const auto& e : fs::directory_iterator("/proc/" + std::to_string(pid) + "/task")) {
+    const std::string stat = readText(e.path() / "stat");
+    const auto close = stat.rfind(')');
+    if (close == std::string::npos) continue;
+    std::istringstream in(stat.substr(close + 2));  // field 3 on
+    std::vector<std::string> f{"", "", ""};         // fields 1-3 by number
+    for (std::string x; in >> x;) f.push_back(x);
+    if (f.size() <= 41) continue;
+    out.push_back({std::stoi(e.path().filename().string()), std::stoi(f[41]), std::stoi(f[40])});
+  }
+  return out;
+}
+
+// A secured service that may run on one CPU only runs every thread, its Fast DDS threads
+// included, at its one SCHED_FIFO priority (svc::applyRealtime: the OpenSSL livelock); the
+// same service unsecured keeps its DDS threads one below. Read from the kernel, in the real
+// service with its real participant.
+TEST(SecuredRealtime, OnOneCpuEveryThreadOfASecuredServiceRunsAtItsPriority) {
+  const std::string cpu = std::to_string(process::allowedCpus().back());
+  for (const bool secured : {true, false}) {
+    std::vector<std::string> argv = {PKM_ESTIMATOR,
+                                     "--config",
+                                     PKM_RIG_CONFIG,
+                                     "--domain",
+                                     std::to_string(test::testDomain()),
+                                     "--dds-profiles",
+                                     PKM_PROFILES,
+                                     "--cpus",
+                                     cpu,
+                                     "--rt-priority",
+                                     "80"};
+    if (secured) argv.insert(argv.end(), {"--security", Pki::dir().string()});
+    test::Child estimator(argv);
+    ASSERT_TRUE(estimator.readUntil("pkm-estimator: running", kSafety))
+        << estimator.out() << estimator.err();
+    const std::string said = estimator.out() + estimator.err();
+    if (said.find("SCHED_FIFO priority 80 refused") != std::string::npos) {
+      GTEST_SKIP() << "no SCHED_FIFO for this process: " << said;
+    }
+    EXPECT_NE(said.find(secured ? "SCHED_FIFO priority 80 for every thread, its DDS threads alike "
+                                  "(secured, on one CPU)"
+                                : "SCHED_FIFO priority 80 (its DDS threads 79)"),
+              std::string::npos)
+        << said;
+    const std::vector<ThreadSched> threads = threadsOf(estimator.pid());
+    EXPECT_GE(threads.size(), 3u) << "the cycle and its participant's threads";
+    int below = 0;  // threads at 79
+    for (const ThreadSched& t : threads) {
+      EXPECT_EQ(t.policy, SCHED_FIFO) << "thread " << t.tid;
+      if (secured) {
+        EXPECT_EQ(t.rt_priority, 80) << "secured, thread " << t.tid;
+      }
+      EXPECT_LE(t.rt_priority, 80) << "thread " << t.tid;
+      below += t.rt_priority == 79 ? 1 : 0;
+    }
+    // Unsecured: the participant's threads, made before the cycle was lifted, stay at 79.
+    if (!secured) {
+      EXPECT_GE(below, 2) << "unsecured: its DDS threads one below";
     }
     kill(estimator.pid(), SIGINT);
     estimator.wait(kSafety);
