@@ -586,10 +586,16 @@ int main(int argc, char** argv) {
     const bool p50_ok = secured || f.p50 <= 2 * three_hops;  // secured: no raw reference
     const bool p99_ok = f.p99 <= 1000.0;
     const bool late_ok = f.late_pct < 0.1;
-    std::printf(
-        "targets: p50 <= 2 x three hops (%.0f us): %s; p99 <= 1000 us: %s; late < 0.1 %%: %s\n",
-        2 * three_hops, p50_ok ? "met" : "NOT met", p99_ok ? "met" : "NOT met",
-        late_ok ? "met" : "NOT met");
+    // Secured there is no raw reference (no identity may play both ends): said, not judged.
+    const auto p50Verdict = [&](double factor) {
+      if (secured) return std::string("p50: no raw reference with DDS Security");
+      char out[96];
+      std::snprintf(out, sizeof out, "p50 <= %g x three hops (%.0f us): %s", factor,
+                    factor * three_hops, f.p50 <= factor * three_hops ? "met" : "NOT met");
+      return std::string(out);
+    };
+    std::printf("targets: %s; p99 <= 1000 us: %s; late < 0.1 %%: %s\n", p50Verdict(2.0).c_str(),
+                p99_ok ? "met" : "NOT met", late_ok ? "met" : "NOT met");
     all_met = all_met && (prio == 0 || (p50_ok && p99_ok && late_ok));
     // Issue 14's targets: at 1 kHz p50 within 1.3x three raw hops, p99.9 below 1 ms, late
     // cycles at most 1.5x the floor above; at 2 kHz p99 below 400 us, late at most 2x it. The
@@ -606,10 +612,8 @@ int main(int argc, char** argv) {
       return std::string(out);
     };
     if (period_ns == 1'000'000) {
-      std::printf(
-          "issue 14 targets: p50 <= 1.3 x three hops (%.0f us): %s; p99.9 < 1000 us: %s; %s\n",
-          1.3 * three_hops, secured || f.p50 <= 1.3 * three_hops ? "met" : "NOT met",
-          f.p999 < 1000.0 ? "met" : "NOT met", against(1.5).c_str());
+      std::printf("issue 14 targets: %s; p99.9 < 1000 us: %s; %s\n", p50Verdict(1.3).c_str(),
+                  f.p999 < 1000.0 ? "met" : "NOT met", against(1.5).c_str());
     } else if (period_ns == 500'000) {
       std::printf("issue 14 targets: p99 < 400 us: %s; %s\n", f.p99 < 400.0 ? "met" : "NOT met",
                   against(2.0).c_str());
