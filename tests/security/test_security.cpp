@@ -654,20 +654,21 @@ TEST(SecuredDiscovery, ADiscoveryServerWithSecurityIsOneLineAndExitOne) {
       << service.err;
 }
 
+// pkm-estimator on this test's domain with the repository's profiles and rig, then `extra`.
+std::vector<std::string> estimatorArgv(const std::vector<std::string>& extra) {
+  std::vector<std::string> argv = {
+      PKM_ESTIMATOR,    "--config",  PKM_RIG_CONFIG, "--domain", std::to_string(test::testDomain()),
+      "--dds-profiles", PKM_PROFILES};
+  argv.insert(argv.end(), extra.begin(), extra.end());
+  return argv;
+}
+
 // A site profile that discovers over multicast brings Fast DDS 2.9.1's handshake race back:
 // the service says so once at start-up, in its security line; the secured default does not.
 TEST(SecuredDiscovery, AMulticastProfileWithSecurityIsWarnedAboutAtStartUp) {
   const std::string warning = "discovers over multicast with DDS Security";
   for (const std::string profile : {"pkm_participant", ""}) {
-    std::vector<std::string> argv = {PKM_ESTIMATOR,
-                                     "--config",
-                                     PKM_RIG_CONFIG,
-                                     "--domain",
-                                     std::to_string(test::testDomain()),
-                                     "--dds-profiles",
-                                     PKM_PROFILES,
-                                     "--security",
-                                     Pki::dir().string()};
+    std::vector<std::string> argv = estimatorArgv({"--security", Pki::dir().string()});
     if (!profile.empty()) argv.insert(argv.end(), {"--dds-participant", profile});
     test::Child estimator(argv);
     ASSERT_TRUE(estimator.readUntil("DDS Security on", kSafety))
@@ -718,17 +719,7 @@ std::vector<ThreadSched> threadsOf(pid_t pid) {
 TEST(SecuredRealtime, OnOneCpuEveryThreadOfASecuredServiceRunsAtItsPriority) {
   const std::string cpu = std::to_string(process::allowedCpus().back());
   for (const bool secured : {true, false}) {
-    std::vector<std::string> argv = {PKM_ESTIMATOR,
-                                     "--config",
-                                     PKM_RIG_CONFIG,
-                                     "--domain",
-                                     std::to_string(test::testDomain()),
-                                     "--dds-profiles",
-                                     PKM_PROFILES,
-                                     "--cpus",
-                                     cpu,
-                                     "--rt-priority",
-                                     "80"};
+    std::vector<std::string> argv = estimatorArgv({"--cpus", cpu, "--rt-priority", "80"});
     if (secured) argv.insert(argv.end(), {"--security", Pki::dir().string()});
     test::Child estimator(argv);
     ASSERT_TRUE(estimator.readUntil("pkm-estimator: running", kSafety))

@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <memory>
 #include <random>
@@ -158,48 +159,69 @@ TEST(Realtime, PriorityZeroChangesNothing) {
   EXPECT_EQ(sched_getscheduler(0), before);
 }
 
-// In a child process, so that the test runner keeps its scheduling. Whether the kernel grants
-// SCHED_FIFO depends on the machine (root / CAP_SYS_NICE); what must hold either way is that
-// the result says what is really in force.
-TEST(Realtime, ReportsWhatIsInForce) {
+// What a child process saw after applyRealtime(priority, every_thread_alike): its own policy
+// and priority, a thread's made then (as a participant's are), and its own after enterCycle().
+// In a child, so that the test runner keeps its scheduling.
+struct SeenInChild {
+  bool requested = false, granted = false;
+  int policy = -1, priority = -1, inherited = -1, cycle = -1;
+  char message[200] = {};
+};
+
+SeenInChild realtimeInChild(int priority, bool every_thread_alike) {
   int fds[2];
-  ASSERT_EQ(pipe(fds), 0);
+  if (pipe(fds) != 0) return {};
   const pid_t child = fork();
-  ASSERT_GE(child, 0);
   if (child == 0) {
-    // The threads made now (a participant's) inherit priority 9; enterCycle() lifts this one,
-    // the cycle's, to 10 above them.
-    const RealtimeResult r = applyRealtime(10);
-    const int policy = sched_getscheduler(0);
+    SeenInChild seen;
+    const RealtimeResult r = applyRealtime(priority, every_thread_alike);
+    seen.requested = r.requested;
+    seen.granted = r.granted;
+    seen.policy = sched_getscheduler(0);
     sched_param sp{};
     sched_getparam(0, &sp);
-    int inherited = -1;
+    seen.priority = sp.sched_priority;
     std::thread([&] {
       sched_param t{};
       sched_getparam(0, &t);
-      inherited = t.sched_priority;
+      seen.inherited = t.sched_priority;
     }).join();
     enterCycle();
-    sched_param cycle{};
-    sched_getparam(0, &cycle);
-    const char ok =
-        (r.requested && r.granted == (policy == SCHED_FIFO) &&
-         (!r.granted || (sp.sched_priority == 9 && inherited == 9 && cycle.sched_priority == 10)) &&
-         r.message.find(r.granted ? "SCHED_FIFO priority 10 (its DDS threads 9)" : "refused") !=
-             std::string::npos)
-            ? 'y'
-            : 'n';
-    const ssize_t w = write(fds[1], &ok, 1);
-    _exit(w == 1 ? 0 : 1);
+    sched_getparam(0, &sp);
+    seen.cycle = sp.sched_priority;
+    std::snprintf(seen.message, sizeof seen.message, "%s", r.message.c_str());
+    const ssize_t w = write(fds[1], &seen, sizeof seen);
+    _exit(w == static_cast<ssize_t>(sizeof seen) ? 0 : 1);
   }
   close(fds[1]);
-  char ok = '?';
-  EXPECT_EQ(read(fds[0], &ok, 1), 1);
+  SeenInChild seen;
+  if (child < 0 || read(fds[0], &seen, sizeof seen) != static_cast<ssize_t>(sizeof seen)) {
+    seen = {};
+  }
   close(fds[0]);
-  int status = 0;
-  waitpid(child, &status, 0);
-  EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0);
-  EXPECT_EQ(ok, 'y');
+  if (child > 0) waitpid(child, nullptr, 0);
+  return seen;
+}
+
+// Whether the kernel grants SCHED_FIFO depends on the machine (root / CAP_SYS_NICE); what
+// must hold either way is that the result says what is really in force: granted, the DDS
+// threads' priority `dds`, the cycle's 10, and `said` in the message.
+void expectInForce(const SeenInChild& s, int dds, const std::string& said) {
+  ASSERT_TRUE(s.requested) << "the child reported nothing";
+  EXPECT_EQ(s.granted, s.policy == SCHED_FIFO) << s.message;
+  if (s.granted) {
+    EXPECT_EQ(s.priority, dds);
+    EXPECT_EQ(s.inherited, dds);
+    EXPECT_EQ(s.cycle, 10);
+  }
+  EXPECT_NE(std::string(s.message).find(s.granted ? said : "refused"), std::string::npos)
+      << s.message;
+}
+
+// The threads made after applyRealtime (a participant's) inherit priority 9; enterCycle()
+// lifts the cycle's to 10 above them.
+TEST(Realtime, ReportsWhatIsInForce) {
+  expectInForce(realtimeInChild(10, false), 9, "SCHED_FIFO priority 10 (its DDS threads 9)");
 }
 
 // Secured and on one CPU, every thread of a service runs at the one priority: the case of the
@@ -212,45 +234,11 @@ TEST(Realtime, EveryThreadAlikeOnlyWhenSecuredOnOneCpu) {
   EXPECT_FALSE(everyThreadAlike(a, {0, 1})) << "two CPUs: the receive thread runs on the other";
 }
 
-// As ReportsWhatIsInForce, with every thread alike: the participant's threads inherit the
-// cycle's own priority and enterCycle() changes nothing.
+// With every thread alike the participant's threads inherit the cycle's own priority and
+// enterCycle() changes nothing.
 TEST(Realtime, EveryThreadAlikeGivesTheDdsThreadsTheCyclesPriority) {
-  int fds[2];
-  ASSERT_EQ(pipe(fds), 0);
-  const pid_t child = fork();
-  ASSERT_GE(child, 0);
-  if (child == 0) {
-    const RealtimeResult r = applyRealtime(10, /*every_thread_alike=*/true);
-    sched_param sp{};
-    sched_getparam(0, &sp);
-    int inherited = -1;
-    std::thread([&] {
-      sched_param t{};
-      sched_getparam(0, &t);
-      inherited = t.sched_priority;
-    }).join();
-    enterCycle();
-    sched_param cycle{};
-    sched_getparam(0, &cycle);
-    const char ok =
-        (r.requested &&
-         (!r.granted ||
-          (sp.sched_priority == 10 && inherited == 10 && cycle.sched_priority == 10)) &&
-         r.message.find(r.granted ? "SCHED_FIFO priority 10 for every thread, its DDS threads alike"
-                                  : "refused") != std::string::npos)
-            ? 'y'
-            : 'n';
-    const ssize_t w = write(fds[1], &ok, 1);
-    _exit(w == 1 ? 0 : 1);
-  }
-  close(fds[1]);
-  char ok = '?';
-  EXPECT_EQ(read(fds[0], &ok, 1), 1);
-  close(fds[0]);
-  int status = 0;
-  waitpid(child, &status, 0);
-  EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0);
-  EXPECT_EQ(ok, 'y');
+  expectInForce(realtimeInChild(10, true), 10,
+                "SCHED_FIFO priority 10 for every thread, its DDS threads alike");
 }
 
 SafetyLimits limits() {
