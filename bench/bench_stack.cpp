@@ -583,17 +583,18 @@ int main(int argc, char** argv) {
     std::printf(
         "late cycles: %llu of %llu (%.3f %%)   watchdog trips: %llu   tracking RMS %.3g m\n",
         f.late, f.cycles, f.late_pct, f.trips, f.rms);
-    const bool p50_ok = secured || f.p50 <= 2 * three_hops;  // secured: no raw reference
-    const bool p99_ok = f.p99 <= 1000.0;
-    const bool late_ok = f.late_pct < 0.1;
     // Secured there is no raw reference (no identity may play both ends): said, not judged.
+    const auto p50Met = [&](double factor) { return secured || f.p50 <= factor * three_hops; };
     const auto p50Verdict = [&](double factor) {
       if (secured) return std::string("p50: no raw reference with DDS Security");
       char out[96];
       std::snprintf(out, sizeof out, "p50 <= %g x three hops (%.0f us): %s", factor,
-                    factor * three_hops, f.p50 <= factor * three_hops ? "met" : "NOT met");
+                    factor * three_hops, p50Met(factor) ? "met" : "NOT met");
       return std::string(out);
     };
+    const bool p50_ok = p50Met(2.0);
+    const bool p99_ok = f.p99 <= 1000.0;
+    const bool late_ok = f.late_pct < 0.1;
     std::printf("targets: %s; p99 <= 1000 us: %s; late < 0.1 %%: %s\n", p50Verdict(2.0).c_str(),
                 p99_ok ? "met" : "NOT met", late_ok ? "met" : "NOT met");
     all_met = all_met && (prio == 0 || (p50_ok && p99_ok && late_ok));

@@ -68,11 +68,12 @@ struct RealtimeResult {
 ///
 /// `every_thread_alike` (runService: DDS Security, and one CPU for the whole process) puts
 /// every thread at `priority` and enterCycle() lifts nothing. A secured write runs OpenSSL on
-/// the cycle thread, and OpenSSL's locks are glibc rwlocks, whose acquire spins while another
-/// thread is between two steps of its own. On one CPU a spinner above that thread never lets
-/// it finish: the secured gateway's cycle spun so, for good, in 1 of about 15 real-time demos.
-/// Among equals none is preempted by another, and a thread preempted by a higher one resumes
-/// before its equals, so none can be caught between two steps while another spins.
+/// the cycle thread. With its receive threads one below it on the same CPU, the secured
+/// gateway's cycle spun for good in pthread_rwlock_wrlock under OpenSSL (seen in gdb), while
+/// a receive thread inside OpenSSL too was runnable and never ran (2 of 40 real-time secured
+/// demos). Among equals none is preempted by another, and a thread preempted by a higher one
+/// resumes before its equals, so no thread waits on the CPU halfway through a lock step while
+/// another spins on it (0 of 80 demos so).
 ///
 /// Refusal (EPERM without CAP_SYS_NICE, for example) is not an error: the node runs with
 /// normal scheduling and says so. priority 0 does nothing.

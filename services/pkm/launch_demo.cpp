@@ -220,11 +220,11 @@ int runDemo(dds::Participant& participant, const DemoOptions& o, const DemoLog& 
     const std::vector<std::string> recorded = {"joint_state", "ee_state", "controller_status",
                                                "drive_status"};
     if (!mon.waitForSamples(recorded, o.timeout, &stop)) {
+      if (stop) throw std::runtime_error("stopped");
       std::string silent;
       for (const auto& k : recorded) {
         if (mon.stats(k).samples == 0) silent += (silent.empty() ? "" : ", ") + k;
       }
-      if (stop) throw std::runtime_error("stopped");
       throw std::runtime_error("no " + silent + " sample reached pkm within " +
                                fmt("%.3g", o.timeout.count() * 1e-3) + " s of the stack being up");
     }

@@ -2,7 +2,8 @@
 // The SCHED_FIFO priority of each service of the stack at `--rt-priority N`: what `pkm launch`
 // gives them and bench_stack starts them at (the systemd units and docker-compose, which do
 // not place the services, write the unplaced figures out for N = 80). Each service runs its
-// cycle thread at that priority and its Fast DDS threads one below it (svc::applyRealtime).
+// cycle thread at that priority and its Fast DDS threads one below it, or, secured on one CPU,
+// at it too (svc::applyRealtime); either way the controller's are above an estimator at N-2.
 //   gateway, controller (and the drive emulator): N
 //   estimator: N, or N-2 when it shares one CPU with the controller (`pkm launch --cpus auto`,
 //     or G:R with R one CPU): the controller's Fast DDS threads (N-1), which take ee_state, are

@@ -91,6 +91,7 @@ int main(int argc, char** argv) {
   if (const std::string dir = env("PKM_FAKE_PID_DIR"); !dir.empty()) {
     std::ofstream(dir + "/" + role + ".pid") << getpid() << "\n";
   }
+  const bool silent = env("PKM_FAKE_SILENT") == role;
   int exit_code = -1;
   if (const std::string e = env("PKM_FAKE_EXIT"); e.rfind(role + ":", 0) == 0) {
     exit_code = std::atoi(e.c_str() + role.size() + 1);
@@ -131,7 +132,7 @@ int main(int argc, char** argv) {
     } else {
       std::this_thread::sleep_for(std::chrono::milliseconds(10));
     }
-    if (env("PKM_FAKE_SILENT") == role) {
+    if (silent) {
       ++steps;
       continue;
     }

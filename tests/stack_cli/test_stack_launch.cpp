@@ -85,6 +85,21 @@ void expectAllGone(const std::vector<pid_t>& pids) {
   for (pid_t p : pids) EXPECT_TRUE(test::waitGone(p, 10000ms)) << "service pid " << p << " left";
 }
 
+// Launches the fakes with `args`, waits for "stack up", then Ctrl-C (SIGINT): the launcher
+// must exit 0. Its stdout.
+std::string upThenCtrlC(const FakeInstall& fake, const std::vector<std::string>& args) {
+  test::Child launch(fake.launch(args), fake.env());
+  if (!launch.readUntil("[launch] stack up", kSafety)) {
+    ADD_FAILURE() << "no stack up\n" << launch.out() << launch.err();
+    return "";
+  }
+  EXPECT_EQ(kill(launch.pid(), SIGINT), 0);
+  const int status = launch.wait(kSafety);
+  EXPECT_TRUE(WIFEXITED(status)) << status;
+  EXPECT_EQ(WEXITSTATUS(status), 0) << launch.out() << launch.err();
+  return launch.out();
+}
+
 TEST(StackLaunch, StackUpThenCtrlCStopsEveryServiceCleanly) {
   FakeInstall fake;
   test::Child launch(fake.launch({}), fake.env());
@@ -142,34 +157,29 @@ TEST(StackLaunch, NoneOrNormalSchedulingPlacesNothing) {
   for (const std::vector<std::string>& args : {std::vector<std::string>{"--cpus", "none"},
                                                std::vector<std::string>{"--rt-priority", "0"}}) {
     FakeInstall fake;
-    test::Child launch(fake.launch(args), fake.env());
-    ASSERT_TRUE(launch.readUntil("[launch] stack up", kSafety)) << launch.out() << launch.err();
-    ASSERT_EQ(kill(launch.pid(), SIGINT), 0);
-    const int status = launch.wait(kSafety);
-    ASSERT_TRUE(WIFEXITED(status)) << status;
-    EXPECT_EQ(WEXITSTATUS(status), 0) << launch.out() << launch.err();
+    const std::string out = upThenCtrlC(fake, args);
     const std::string n = args[1] == "0" ? "0" : "80";
     for (const char* r : kRoles) {
       const std::string prio = std::string("supervisor") == r && n != "0" ? "70" : n;
-      EXPECT_NE(launch.out().find("fake " + std::string(r) + " up on domain " +
-                                  std::to_string(test::testDomain()) + ", rt-priority " + prio +
-                                  ", participant profile (default), cpus any\n"),
+      EXPECT_NE(out.find("fake " + std::string(r) + " up on domain " +
+                         std::to_string(test::testDomain()) + ", rt-priority " + prio +
+                         ", participant profile (default), cpus any\n"),
                 std::string::npos)
           << args[0] << " " << args[1] << " " << r << "\n"
-          << launch.out();
+          << out;
     }
-    EXPECT_EQ(launch.out().find("[launch] CPUs:"), std::string::npos) << launch.out();
+    EXPECT_EQ(out.find("[launch] CPUs:"), std::string::npos) << out;
     expectAllGone(fake.servicePids());
   }
 }
 
 // --cpus G:R places the gateway and the others as asked, none and the lock-step default nowhere,
 // auto the gateway on the last CPU and the others on the one before it (one CPU: nowhere). The rule
-// of the priorities, at every N: each service's Fast DDS threads run one below its cycle thread
-// (svc::applyRealtime). On one CPU with the controller, the estimator's cycle must be below the
-// controller's Fast DDS threads, which take the ee_state it sends; left to the kernel it stays with
-// the loop's others. The supervisor below the loop; all valid SCHED_FIFO priorities, or 0 (normal
-// scheduling) for all at N = 0.
+// of the priorities, at every N: each service's Fast DDS threads run one below its cycle thread,
+// or with it when secured on one CPU (svc::applyRealtime). On one CPU with the controller, the
+// estimator's cycle must be below the controller's Fast DDS threads, which take the ee_state it
+// sends; left to the kernel it stays with the loop's others. The supervisor below the loop; all
+// valid SCHED_FIFO priorities, or 0 (normal scheduling) for all at N = 0.
 TEST(StackPriorities, TheControllerTakesEeStateAboveTheEstimatorsCycleOnTheirCpu) {
   using stack_client::servicePriority;
   for (const bool shared : {false, true}) {
@@ -207,22 +217,16 @@ TEST(StackLaunch, TheEstimatorRunsBelowTheControllerWhereTheyShareOneCpu) {
   for (const Case& c :
        {Case{b + ":" + a, "78"}, Case{b + ":" + all, cpus.size() == 1 ? "78" : "80"}}) {
     FakeInstall fake;
-    test::Child launch(fake.launch({"--cpus", c.cpus}), fake.env());
-    ASSERT_TRUE(launch.readUntil("[launch] stack up", kSafety)) << launch.out() << launch.err();
-    ASSERT_EQ(kill(launch.pid(), SIGINT), 0);
-    const int status = launch.wait(kSafety);
-    ASSERT_TRUE(WIFEXITED(status)) << status;
-    EXPECT_EQ(WEXITSTATUS(status), 0) << launch.out() << launch.err();
+    const std::string out = upThenCtrlC(fake, {"--cpus", c.cpus});
     for (const char* r : kRoles) {
       const std::string prio = std::string("supervisor") == r  ? "70"
                                : std::string("estimator") == r ? c.estimator
                                                                : "80";
-      EXPECT_NE(
-          launch.out().find("fake " + std::string(r) + " up on domain " +
-                            std::to_string(test::testDomain()) + ", rt-priority " + prio + ","),
-          std::string::npos)
+      EXPECT_NE(out.find("fake " + std::string(r) + " up on domain " +
+                         std::to_string(test::testDomain()) + ", rt-priority " + prio + ","),
+                std::string::npos)
           << c.cpus << " " << r << "\n"
-          << launch.out();
+          << out;
     }
     expectAllGone(fake.servicePids());
   }
