@@ -235,8 +235,8 @@ RealtimeResult applyRealtime(int priority, bool every_thread_alike) {
     r.message = "real-time: SCHED_FIFO priority " + std::to_string(cycle) + " (its DDS threads " +
                 std::to_string(sp.sched_priority) + ")";
   } else {
-    r.message = "real-time: SCHED_FIFO priority " + std::to_string(sp.sched_priority) +
-                " refused (" + std::strerror(sched_errno) + "); running with normal scheduling";
+    r.message = "real-time: SCHED_FIFO priority " + std::to_string(cycle) + " refused (" +
+                std::strerror(sched_errno) + "); running with normal scheduling";
   }
   r.message += r.memory_locked
                    ? ", memory locked"

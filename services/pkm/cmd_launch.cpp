@@ -80,7 +80,8 @@ void declareLaunch(CLI::App& c) {
                  "loop's middle hop then stays on one CPU; the emulator is not placed; one CPU: "
                  "nothing placed); G:R the gateway on CPU list G and the others on R, as "
                  "taskset -c writes them (e.g. 3:2 or 3:1-2); none leaves it to the kernel")
-      ->default_str("auto with SCHED_FIFO (--rt-priority above 0), none otherwise");
+      ->default_str(
+          "auto with SCHED_FIFO (--rt-priority above 0, and granted here), none otherwise");
   cmdline::value(c, "plant", "model|mujoco",
                  "sim: the sim gateway's plant, the project's model of the mechanism or MuJoCo "
                  "built from the same config")
@@ -246,8 +247,21 @@ int runLaunch(const Args& args) {
     }
     rt_priority = std::stoi(v);
   }
-  // Placed by default where it was measured to pay: SCHED_FIFO (bench/README.md).
-  const Placement cpus = placement(args.get("cpus", rt_priority > 0 ? "auto" : "none"));
+  // Placed by default where it was measured to pay: SCHED_FIFO (bench/README.md), and only
+  // where the services will get it. Refused (a container, a user without rtprio), each would
+  // run with normal scheduling, pinned: three of them on one CPU however busy it is.
+  std::string placed_by_default = rt_priority > 0 ? "auto" : "none";
+  std::string unplaced_why;
+  if (rt_priority > 0 && !args.has("cpus")) {
+    if (const int e = process::schedFifoRefusal(rt_priority); e != 0) {
+      placed_by_default = "none";
+      unplaced_why = "SCHED_FIFO priority " + std::to_string(rt_priority) + " is refused here (" +
+                     std::strerror(e) +
+                     "): the services are not placed (--cpus none) and run with normal "
+                     "scheduling";
+    }
+  }
+  const Placement cpus = placement(args.get("cpus", placed_by_default));
   std::string cycles;
   if (args.has("cycles")) {
     cycles = args.get("cycles");
@@ -343,6 +357,7 @@ int runLaunch(const Args& args) {
   }
   prebuildDdsTypes();  // before the observer's participant (dds_fastdds_workaround.hpp)
   ChildSet children;   // blocks the signals: before any thread exists
+  if (!unplaced_why.empty()) children.log(unplaced_why, true);
   if (!cpus.gateway.empty()) {
     std::string rest;
     for (const auto& spec : specs) {

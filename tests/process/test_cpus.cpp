@@ -1,18 +1,22 @@
 // pkm::process CPU lists and affinity against the kernel's own account: /proc's
 // Cpus_allowed_list (the kernel's formatting of the same set, not ours) for this process and
-// for a thread made after pinning.
+// for a thread made after pinning; whether SCHED_FIFO is granted against chrt's (util-linux).
 
 #include "pkm/process/cpus.hpp"
 
 #include <gtest/gtest.h>
 #include <sched.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include <cerrno>
+#include <cstdlib>
 #include <stdexcept>
 #include <string>
 #include <thread>
 #include <vector>
 
+#include "lose_realtime.hpp"
 #include "proc_status.hpp"
 
 namespace pkm::process {
@@ -111,6 +115,39 @@ TEST(Cpus, PinningToNoUsableCpuIsRefused) {
   EXPECT_EQ(rc, EINVAL);
   EXPECT_EQ(after, formatCpuList(allowedCpus()));  // nothing changed
   EXPECT_EQ(pinTo({-1}), EINVAL);
+}
+
+// `chrt -f 80 true` (util-linux) asks the kernel for the same thing in a process of its own.
+bool chrtGranted() {
+  return std::system("chrt -f 80 true >/dev/null 2>&1") == 0;
+}
+
+TEST(SchedFifo, RefusalAgreesWithChrt) {
+  EXPECT_EQ(schedFifoRefusal(80) == 0, chrtGranted());
+  EXPECT_EQ(cpusAllowedList("/proc/thread-self/status"), formatCpuList(allowedCpus()));
+  sched_param mine{};
+  EXPECT_EQ(sched_getscheduler(0), SCHED_OTHER);  // the probe leaves the caller as it was
+  EXPECT_EQ(sched_getparam(0, &mine), 0);
+  EXPECT_EQ(mine.sched_priority, 0);
+  EXPECT_EQ(schedFifoRefusal(0), EINVAL);
+  EXPECT_EQ(schedFifoRefusal(100), EINVAL);
+}
+
+// In a child that has lost real-time scheduling: refused with EPERM, as chrt is there.
+TEST(SchedFifo, RefusedWithoutCapSysNiceOrRtprio) {
+  const pid_t pid = fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    if (!test::loseRealtime()) _exit(10);
+    const int refusal = schedFifoRefusal(80);
+    _exit(refusal != EPERM ? 11 : chrtGranted() ? 12 : 0);
+  }
+  int status = 0;
+  ASSERT_EQ(waitpid(pid, &status, 0), pid);
+  ASSERT_TRUE(WIFEXITED(status)) << status;
+  EXPECT_EQ(WEXITSTATUS(status), 0)
+      << "10: could not drop CAP_SYS_NICE / RLIMIT_RTPRIO, 11: the probe did not say EPERM, "
+         "12: chrt was granted SCHED_FIFO";
 }
 
 }  // namespace

@@ -23,6 +23,7 @@
 #include <spdlog/spdlog.h>
 
 #include "gateway_safety.hpp"
+#include "lose_realtime.hpp"
 #include "operator_gate.hpp"
 #include "pkm/dds/convert.hpp"
 #include "pkm/process/cpus.hpp"
@@ -168,12 +169,13 @@ struct SeenInChild {
   char message[200] = {};
 };
 
-SeenInChild realtimeInChild(int priority, bool every_thread_alike) {
+SeenInChild realtimeInChild(int priority, bool every_thread_alike, bool refused = false) {
   int fds[2];
   if (pipe(fds) != 0) return {};
   const pid_t child = fork();
   if (child == 0) {
     SeenInChild seen;
+    if (refused && !test::loseRealtime()) _exit(1);
     const RealtimeResult r = applyRealtime(priority, every_thread_alike);
     seen.requested = r.requested;
     seen.granted = r.granted;
@@ -222,6 +224,23 @@ void expectInForce(const SeenInChild& s, int dds, const std::string& said) {
 // lifts the cycle's to 10 above them.
 TEST(Realtime, ReportsWhatIsInForce) {
   expectInForce(realtimeInChild(10, false), 9, "SCHED_FIFO priority 10 (its DDS threads 9)");
+}
+
+// Refused (no CAP_SYS_NICE, no RLIMIT_RTPRIO): normal scheduling for every thread, said in the
+// words `pkm launch` uses, naming the priority the cycle asked for.
+TEST(Realtime, RefusedSaysSoAndLeavesNormalScheduling) {
+  for (const bool alike : {false, true}) {
+    const SeenInChild s = realtimeInChild(10, alike, true);
+    ASSERT_TRUE(s.requested) << "the child could not lose real-time scheduling";
+    EXPECT_FALSE(s.granted);
+    EXPECT_EQ(s.policy, SCHED_OTHER);
+    EXPECT_EQ(s.cycle, 0) << "enterCycle() lifted the cycle after a refusal";
+    EXPECT_EQ(s.inherited, 0);
+    EXPECT_NE(std::string(s.message).find("real-time: SCHED_FIFO priority 10 refused (Operation "
+                                          "not permitted); running with normal scheduling"),
+              std::string::npos)
+        << s.message;
+  }
 }
 
 // Secured and on one CPU, every thread of a service runs at the one priority: the case of the

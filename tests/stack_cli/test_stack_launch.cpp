@@ -5,6 +5,9 @@
 
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -81,6 +84,11 @@ struct FakeInstall {
   }
 };
 
+// `chrt -f 80 true` (util-linux): whether this machine grants SCHED_FIFO 80 to what we start.
+bool chrtGranted() {
+  return std::system("chrt -f 80 true >/dev/null 2>&1") == 0;
+}
+
 void expectAllGone(const std::vector<pid_t>& pids) {
   for (pid_t p : pids) EXPECT_TRUE(test::waitGone(p, 10000ms)) << "service pid " << p << " left";
 }
@@ -128,8 +136,9 @@ TEST(StackLaunch, StackUpThenCtrlCStopsEveryServiceCleanly) {
   // Real-time mode: the cyclic services at SCHED_FIFO 80 by default, the supervisor below, and
   // placed as --cpus auto (the gateway on the last CPU, the others on the one before it, the
   // estimator there at N-2); on one CPU nothing is placed and the estimator keeps N.
+  // Unless SCHED_FIFO 80 is refused here (as chrt, util-linux, finds): then nothing is placed.
   const std::vector<int> cpus = process::allowedCpus();
-  const bool placed = cpus.size() >= 2;
+  const bool placed = cpus.size() >= 2 && chrtGranted();
   const std::string gateway = placed ? std::to_string(cpus.back()) : "any";
   const std::string rest = placed ? std::to_string(cpus[cpus.size() - 2]) : "any";
   for (const char* r : kRoles) {
@@ -149,6 +158,53 @@ TEST(StackLaunch, StackUpThenCtrlCStopsEveryServiceCleanly) {
             placed)
       << out;
   expectAllGone(pids);
+}
+
+// Where SCHED_FIFO is refused (no CAP_SYS_NICE, no RLIMIT_RTPRIO: a container's or an
+// unprivileged user's lot), real-time mode places nothing by default and says why, in one line
+// on stderr: each service would run with normal scheduling, three of them pinned to one CPU.
+// --cpus auto, asked for, still places.
+TEST(StackLaunch, RefusedRealTimePlacesNothingUnlessAsked) {
+  std::vector<std::string> without = {"/usr/bin/prlimit", "--rtprio=0:0"};
+  if (geteuid() == 0)
+    without = {"/usr/bin/setpriv", "--bounding-set", "-sys_nice", "/usr/bin/prlimit",
+               "--rtprio=0:0"};
+  for (const bool asked : {false, true}) {
+    FakeInstall fake;
+    std::vector<std::string> argv = without;
+    const std::vector<std::string> pkm = fake.launch(
+        asked ? std::vector<std::string>{"--cpus", "auto"} : std::vector<std::string>{});
+    argv.insert(argv.end(), pkm.begin(), pkm.end());
+    test::Child launch(argv, fake.env());
+    ASSERT_TRUE(launch.readUntil("[launch] stack up", kSafety)) << launch.out() << launch.err();
+    ASSERT_EQ(kill(launch.pid(), SIGINT), 0);
+    const int status = launch.wait(kSafety);
+    ASSERT_TRUE(WIFEXITED(status)) << status;
+    EXPECT_EQ(WEXITSTATUS(status), 0) << launch.out() << launch.err();
+    const std::string refused =
+        "[launch] SCHED_FIFO priority 80 is refused here (Operation not permitted): the services "
+        "are not placed (--cpus none) and run with normal scheduling\n";
+    EXPECT_EQ(launch.err().find(refused) != std::string::npos, !asked) << launch.err();
+    const std::vector<int> cpus = process::allowedCpus();
+    const bool placed = asked && cpus.size() >= 2;
+    for (const char* r : kRoles) {
+      const std::string role = r;
+      const std::string prio = role == "supervisor"              ? "70"
+                               : (role == "estimator" && placed) ? "78"
+                                                                 : "80";
+      const std::string where = !placed             ? "any"
+                                : role == "gateway" ? std::to_string(cpus.back())
+                                                    : std::to_string(cpus[cpus.size() - 2]);
+      EXPECT_NE(launch.out().find("fake " + role + " up on domain " +
+                                  std::to_string(test::testDomain()) + ", rt-priority " + prio +
+                                  ", participant profile (default), cpus " + where + "\n"),
+                std::string::npos)
+          << asked << " " << r << "\n"
+          << launch.out();
+    }
+    EXPECT_EQ(launch.out().find("[launch] CPUs:") != std::string::npos, placed) << launch.out();
+    expectAllGone(fake.servicePids());
+  }
 }
 
 // Placement is a default of SCHED_FIFO only: --cpus none in real-time mode, and

@@ -1,10 +1,12 @@
 #include "pkm/process/cpus.hpp"
 
+#include <pthread.h>
 #include <sched.h>
 
 #include <algorithm>
 #include <cerrno>
 #include <stdexcept>
+#include <thread>
 
 namespace pkm::process {
 
@@ -101,6 +103,17 @@ int pinTo(const std::vector<int>& cpus) {
     CPU_SET(c, &set);
   }
   return sched_setaffinity(0, sizeof set, &set) == 0 ? 0 : errno;
+}
+
+int schedFifoRefusal(int priority) {
+  int refusal = 0;
+  std::thread probe([&] {
+    sched_param sp{};
+    sp.sched_priority = priority;
+    refusal = pthread_setschedparam(pthread_self(), SCHED_FIFO, &sp);  // the errno, or 0
+  });
+  probe.join();
+  return refusal;
 }
 
 }  // namespace pkm::process

@@ -1,7 +1,8 @@
 #pragma once
 // CPU affinity, in the words of taskset -c and systemd's CPUAffinity=: a CPU list is
 // comma-separated CPU numbers and ranges ("1", "0,2", "2-3"). `--cpus` of every service and
-// the placement `pkm launch` and bench_stack give the stack's processes.
+// the placement `pkm launch` and bench_stack give the stack's processes, which pays only
+// where the services get the SCHED_FIFO they ask for (schedFifoRefusal).
 
 #include <string>
 #include <vector>
@@ -29,5 +30,11 @@ std::vector<std::vector<int>> lastCpus(int n);
 /// (sched_setaffinity). Call it before any other thread exists to pin the whole process.
 /// Returns 0, or the errno of the refusal (EINVAL: none of them may be used).
 int pinTo(const std::vector<int>& cpus);
+
+/// 0 if a thread of this process may take SCHED_FIFO at `priority` (tried on a thread made
+/// for it and gone on return, so the caller's own scheduling is untouched), else the errno
+/// of the refusal: EPERM without CAP_SYS_NICE above RLIMIT_RTPRIO, or in a cgroup with no
+/// real-time budget (a container's default); EINVAL for a priority outside 1..99.
+int schedFifoRefusal(int priority);
 
 }  // namespace pkm::process
