@@ -1,7 +1,7 @@
 #pragma once
-// What a container or an unprivileged user gets: no CAP_SYS_NICE (nor a way to regain it, in
-// this process or the ones it runs) and an RLIMIT_RTPRIO of 0, so that SCHED_FIFO is refused.
-// For a forked child: it cannot be undone.
+// SCHED_FIFO in tests: whether this machine grants it, judged by chrt (util-linux), and taking
+// it away as a container or an unprivileged user has it taken: no CAP_SYS_NICE (nor a way to
+// regain it, in this process or the ones it runs) and an RLIMIT_RTPRIO of 0.
 
 #include <linux/capability.h>
 #include <sys/prctl.h>
@@ -9,9 +9,17 @@
 #include <sys/syscall.h>
 #include <unistd.h>
 
+#include <cstdlib>
+
 namespace pkm::test {
 
-/// False if a step failed (the child should then say so rather than test anything).
+/// `chrt -f 80 true`: whether a process started now gets SCHED_FIFO 80.
+inline bool chrtGranted() {
+  return std::system("chrt -f 80 true >/dev/null 2>&1") == 0;
+}
+
+/// For a forked child (it cannot be undone). False if a step failed (the child should then say so
+/// rather than test anything).
 inline bool loseRealtime() {
   const rlimit none{0, 0};
   if (setrlimit(RLIMIT_RTPRIO, &none) != 0) return false;

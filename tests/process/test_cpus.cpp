@@ -10,7 +10,6 @@
 #include <unistd.h>
 
 #include <cerrno>
-#include <cstdlib>
 #include <stdexcept>
 #include <string>
 #include <thread>
@@ -117,13 +116,8 @@ TEST(Cpus, PinningToNoUsableCpuIsRefused) {
   EXPECT_EQ(pinTo({-1}), EINVAL);
 }
 
-// `chrt -f 80 true` (util-linux) asks the kernel for the same thing in a process of its own.
-bool chrtGranted() {
-  return std::system("chrt -f 80 true >/dev/null 2>&1") == 0;
-}
-
 TEST(SchedFifo, RefusalAgreesWithChrt) {
-  EXPECT_EQ(schedFifoRefusal(80) == 0, chrtGranted());
+  EXPECT_EQ(schedFifoRefusal(80) == 0, test::chrtGranted());
   EXPECT_EQ(cpusAllowedList("/proc/thread-self/status"), formatCpuList(allowedCpus()));
   sched_param mine{};
   EXPECT_EQ(sched_getscheduler(0), SCHED_OTHER);  // the probe leaves the caller as it was
@@ -140,7 +134,7 @@ TEST(SchedFifo, RefusedWithoutCapSysNiceOrRtprio) {
   if (pid == 0) {
     if (!test::loseRealtime()) _exit(10);
     const int refusal = schedFifoRefusal(80);
-    _exit(refusal != EPERM ? 11 : chrtGranted() ? 12 : 0);
+    _exit(refusal != EPERM ? 11 : test::chrtGranted() ? 12 : 0);
   }
   int status = 0;
   ASSERT_EQ(waitpid(pid, &status, 0), pid);

@@ -7,7 +7,6 @@
 
 #include <unistd.h>
 
-#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -15,6 +14,7 @@
 #include <nlohmann/json.hpp>
 
 #include "fake_stack.hpp"
+#include "lose_realtime.hpp"
 #include "pkm/process/cpus.hpp"
 #include "run_command.hpp"
 #include "stack_priorities.hpp"
@@ -84,28 +84,59 @@ struct FakeInstall {
   }
 };
 
-// `chrt -f 80 true` (util-linux): whether this machine grants SCHED_FIFO 80 to what we start.
-bool chrtGranted() {
-  return std::system("chrt -f 80 true >/dev/null 2>&1") == 0;
-}
-
 void expectAllGone(const std::vector<pid_t>& pids) {
   for (pid_t p : pids) EXPECT_TRUE(test::waitGone(p, 10000ms)) << "service pid " << p << " left";
 }
 
-// Launches the fakes with `args`, waits for "stack up", then Ctrl-C (SIGINT): the launcher
-// must exit 0. Its stdout.
-std::string upThenCtrlC(const FakeInstall& fake, const std::vector<std::string>& args) {
-  test::Child launch(fake.launch(args), fake.env());
+struct Said {
+  std::string out, err;
+};
+
+// Launches the fakes with `args` (run by `wrapper`, e.g. prlimit, if given), waits for "stack
+// up", then Ctrl-C (SIGINT): the launcher must exit 0. What it printed.
+Said upThenCtrlC(const FakeInstall& fake, const std::vector<std::string>& args,
+                 std::vector<std::string> wrapper = {}) {
+  const std::vector<std::string> pkm = fake.launch(args);
+  wrapper.insert(wrapper.end(), pkm.begin(), pkm.end());
+  test::Child launch(wrapper, fake.env());
   if (!launch.readUntil("[launch] stack up", kSafety)) {
     ADD_FAILURE() << "no stack up\n" << launch.out() << launch.err();
-    return "";
+    return {};
   }
   EXPECT_EQ(kill(launch.pid(), SIGINT), 0);
   const int status = launch.wait(kSafety);
   EXPECT_TRUE(WIFEXITED(status)) << status;
   EXPECT_EQ(WEXITSTATUS(status), 0) << launch.out() << launch.err();
-  return launch.out();
+  return {launch.out(), launch.err()};
+}
+
+// The real-time default's start-up lines: every fake at SCHED_FIFO 80, the supervisor at 70;
+// `placed` as --cpus auto (the gateway on the last CPU, the others on the one before it, the
+// estimator there at N-2, and pkm's CPUs line), else every one on any CPU and no CPUs line.
+void expectRealtimePlacement(const std::string& out, bool placed) {
+  const std::vector<int> cpus = process::allowedCpus();
+  ASSERT_TRUE(!placed || cpus.size() >= 2);
+  const std::string gateway = placed ? std::to_string(cpus.back()) : "any";
+  const std::string rest = placed ? std::to_string(cpus[cpus.size() - 2]) : "any";
+  for (const char* r : kRoles) {
+    const std::string role = r;
+    const std::string prio = role == "supervisor"              ? "70"
+                             : (role == "estimator" && placed) ? "78"
+                                                               : "80";
+    EXPECT_NE(out.find("fake " + role + " up on domain " + std::to_string(test::testDomain()) +
+                       ", rt-priority " + prio + ", participant profile (default), cpus " +
+                       (role == "gateway" ? gateway : rest) + "\n"),
+              std::string::npos)
+        << r << (placed ? " placed\n" : " not placed\n") << out;
+  }
+  if (placed) {
+    EXPECT_NE(out.find("[launch] CPUs: gateway " + gateway +
+                       "; estimator, controller, supervisor " + rest + "\n"),
+              std::string::npos)
+        << out;
+  } else {
+    EXPECT_EQ(out.find("[launch] CPUs:"), std::string::npos) << out;
+  }
 }
 
 TEST(StackLaunch, StackUpThenCtrlCStopsEveryServiceCleanly) {
@@ -133,30 +164,9 @@ TEST(StackLaunch, StackUpThenCtrlCStopsEveryServiceCleanly) {
   EXPECT_NE(out.find("[launch] stack up: gateway, estimator, controller, supervisor on domain"),
             std::string::npos);
   EXPECT_NE(out.find("[launch] stopped: every service exited cleanly"), std::string::npos);
-  // Real-time mode: the cyclic services at SCHED_FIFO 80 by default, the supervisor below, and
-  // placed as --cpus auto (the gateway on the last CPU, the others on the one before it, the
-  // estimator there at N-2); on one CPU nothing is placed and the estimator keeps N.
-  // Unless SCHED_FIFO 80 is refused here (as chrt, util-linux, finds): then nothing is placed.
-  const std::vector<int> cpus = process::allowedCpus();
-  const bool placed = cpus.size() >= 2 && chrtGranted();
-  const std::string gateway = placed ? std::to_string(cpus.back()) : "any";
-  const std::string rest = placed ? std::to_string(cpus[cpus.size() - 2]) : "any";
-  for (const char* r : kRoles) {
-    const std::string role = r;
-    const std::string prio = role == "supervisor"              ? "70"
-                             : (role == "estimator" && placed) ? "78"
-                                                               : "80";
-    EXPECT_NE(out.find("fake " + role + " up on domain " + std::to_string(test::testDomain()) +
-                       ", rt-priority " + prio + ", participant profile (default), cpus " +
-                       (role == "gateway" ? gateway : rest) + "\n"),
-              std::string::npos)
-        << r << "\n"
-        << out;
-  }
-  EXPECT_EQ(out.find("[launch] CPUs: gateway " + gateway + "; estimator, controller, supervisor " +
-                     rest + "\n") != std::string::npos,
-            placed)
-      << out;
+  // Real-time mode by default, placed as --cpus auto; on one CPU nothing is placed, nor where
+  // SCHED_FIFO 80 is refused (as chrt, util-linux, finds).
+  expectRealtimePlacement(out, process::allowedCpus().size() >= 2 && test::chrtGranted());
   expectAllGone(pids);
 }
 
@@ -171,38 +181,15 @@ TEST(StackLaunch, RefusedRealTimePlacesNothingUnlessAsked) {
                "--rtprio=0:0"};
   for (const bool asked : {false, true}) {
     FakeInstall fake;
-    std::vector<std::string> argv = without;
-    const std::vector<std::string> pkm = fake.launch(
-        asked ? std::vector<std::string>{"--cpus", "auto"} : std::vector<std::string>{});
-    argv.insert(argv.end(), pkm.begin(), pkm.end());
-    test::Child launch(argv, fake.env());
-    ASSERT_TRUE(launch.readUntil("[launch] stack up", kSafety)) << launch.out() << launch.err();
-    ASSERT_EQ(kill(launch.pid(), SIGINT), 0);
-    const int status = launch.wait(kSafety);
-    ASSERT_TRUE(WIFEXITED(status)) << status;
-    EXPECT_EQ(WEXITSTATUS(status), 0) << launch.out() << launch.err();
+    const Said said = upThenCtrlC(
+        fake, asked ? std::vector<std::string>{"--cpus", "auto"} : std::vector<std::string>{},
+        without);
     const std::string refused =
         "[launch] SCHED_FIFO priority 80 is refused here (Operation not permitted): the services "
         "are not placed (--cpus none) and run with normal scheduling\n";
-    EXPECT_EQ(launch.err().find(refused) != std::string::npos, !asked) << launch.err();
-    const std::vector<int> cpus = process::allowedCpus();
-    const bool placed = asked && cpus.size() >= 2;
-    for (const char* r : kRoles) {
-      const std::string role = r;
-      const std::string prio = role == "supervisor"              ? "70"
-                               : (role == "estimator" && placed) ? "78"
-                                                                 : "80";
-      const std::string where = !placed             ? "any"
-                                : role == "gateway" ? std::to_string(cpus.back())
-                                                    : std::to_string(cpus[cpus.size() - 2]);
-      EXPECT_NE(launch.out().find("fake " + role + " up on domain " +
-                                  std::to_string(test::testDomain()) + ", rt-priority " + prio +
-                                  ", participant profile (default), cpus " + where + "\n"),
-                std::string::npos)
-          << asked << " " << r << "\n"
-          << launch.out();
-    }
-    EXPECT_EQ(launch.out().find("[launch] CPUs:") != std::string::npos, placed) << launch.out();
+    EXPECT_EQ(said.err.find(refused) != std::string::npos, !asked) << said.err;
+    SCOPED_TRACE(asked ? "--cpus auto" : "the default");
+    expectRealtimePlacement(said.out, asked && process::allowedCpus().size() >= 2);
     expectAllGone(fake.servicePids());
   }
 }
@@ -213,7 +200,7 @@ TEST(StackLaunch, NoneOrNormalSchedulingPlacesNothing) {
   for (const std::vector<std::string>& args : {std::vector<std::string>{"--cpus", "none"},
                                                std::vector<std::string>{"--rt-priority", "0"}}) {
     FakeInstall fake;
-    const std::string out = upThenCtrlC(fake, args);
+    const std::string out = upThenCtrlC(fake, args).out;
     const std::string n = args[1] == "0" ? "0" : "80";
     for (const char* r : kRoles) {
       const std::string prio = std::string("supervisor") == r && n != "0" ? "70" : n;
@@ -273,7 +260,7 @@ TEST(StackLaunch, TheEstimatorRunsBelowTheControllerWhereTheyShareOneCpu) {
   for (const Case& c :
        {Case{b + ":" + a, "78"}, Case{b + ":" + all, cpus.size() == 1 ? "78" : "80"}}) {
     FakeInstall fake;
-    const std::string out = upThenCtrlC(fake, {"--cpus", c.cpus});
+    const std::string out = upThenCtrlC(fake, {"--cpus", c.cpus}).out;
     for (const char* r : kRoles) {
       const std::string prio = std::string("supervisor") == r  ? "70"
                                : std::string("estimator") == r ? c.estimator
