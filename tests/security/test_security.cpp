@@ -29,6 +29,7 @@
 #include <fastdds/dds/topic/Topic.hpp>
 #include <nlohmann/json.hpp>
 
+#include "lose_realtime.hpp"
 #include "pkm/dds/endpoint.hpp"
 #include "pkm/dds/security.hpp"
 #include "pkm/process/cpus.hpp"
@@ -717,6 +718,7 @@ std::vector<ThreadSched> threadsOf(pid_t pid) {
 // same service unsecured keeps its DDS threads one below. Read from the kernel, in the real
 // service with its real participant.
 TEST(SecuredRealtime, OnOneCpuEveryThreadOfASecuredServiceRunsAtItsPriority) {
+  if (!test::chrtGranted()) GTEST_SKIP() << "chrt -f 80 is refused here: no SCHED_FIFO to read";
   const std::string cpu = std::to_string(process::allowedCpus().back());
   for (const bool secured : {true, false}) {
     std::vector<std::string> argv = estimatorArgv({"--cpus", cpu, "--rt-priority", "80"});
@@ -725,9 +727,6 @@ TEST(SecuredRealtime, OnOneCpuEveryThreadOfASecuredServiceRunsAtItsPriority) {
     ASSERT_TRUE(estimator.readUntil("pkm-estimator: running", kSafety))
         << estimator.out() << estimator.err();
     const std::string said = estimator.out() + estimator.err();
-    if (said.find("SCHED_FIFO priority 80 refused") != std::string::npos) {
-      GTEST_SKIP() << "no SCHED_FIFO for this process: " << said;
-    }
     EXPECT_NE(said.find(secured ? "SCHED_FIFO priority 80 for every thread, its DDS threads alike "
                                   "(secured, on one CPU)"
                                 : "SCHED_FIFO priority 80 (its DDS threads 79)"),
