@@ -1,7 +1,8 @@
 // Whole-stack benchmarks, measured side by side in one run (figures for the README/notes;
 // not a pass/fail test):
 //  1. raw Fast DDS ping-pong between two processes (best effort, keep-last 1): the round
-//     trip of a JointState answered by a DriveCommand, on the same profiles as the stack;
+//     trip of a JointState answered by a DriveCommand, on the same profiles as the stack, half
+//     of it just before 2 and half just after it (the reference of 2's p50);
 //  2. the stack's loop latency in real-time mode at 1 kHz (or --period): joint_state k published ->
 //     drive_command k received at the gateway (the gateway's own histogram), late cycles;
 //  3. lock-step throughput of the whole stack in simulated cycles per second;
@@ -98,9 +99,9 @@ Percentiles percentiles(std::vector<double> v) {
   return {at(0.5), at(0.99), at(0.999), v.back()};
 }
 
-// The round trip, ping here and pong in a child. `place`: {} for the kernel's choice, or
+// The round trips (us), ping here and pong in a child. `place`: {} for the kernel's choice, or
 // {pong's CPUs, ping's CPUs}, as the loop is placed (the estimator's CPU, the gateway's).
-Percentiles pingPong(int domain, int count, const std::vector<std::vector<int>>& place) {
+std::vector<double> pingPong(int domain, int count, const std::vector<std::vector<int>>& place) {
   process::Options po;  // this executable as the pong side (output: the bench's own)
   po.argv = {"/proc/self/exe", "--pong", std::to_string(domain), std::to_string(count + 200)};
   if (!place.empty()) po.argv.push_back(process::formatCpuList(place[0]));
@@ -135,8 +136,40 @@ Percentiles pingPong(int domain, int count, const std::vector<std::vector<int>>&
   }
   if (!place.empty()) process::pinTo(allowed);
   if (!pong_process.wait(150s)) pong_process.kill9();  // it gives up by itself after 120 s
-  if (rtt.empty()) return {0, 0, 0, 0};
-  return percentiles(rtt);
+  return rtt;
+}
+
+// The raw reference of one loop run, measured as the floor is: half of its round trips before
+// the loop and half after it, pooled. Its p50 moved from 142 to 169 us between runs a few
+// minutes apart (5000 round trips, all before the loop), more than the loop's own p50 did.
+struct RawReference {
+  std::vector<double> kernel, placed;                     // round trips, us
+  double kernel_p50[2] = {0, 0}, placed_p50[2] = {0, 0};  // of each half: before, after
+};
+
+double median(std::vector<double> v) {
+  return v.empty() ? 0.0 : percentiles(std::move(v)).p50;
+}
+
+// One half (0: before the loop, 1: after it): the kernel's placement, and placed as the loop
+// when `place` is given. Domains: first + 0..3, one per part.
+void measureRawHalf(RawReference& r, int half, int first_domain, int count,
+                    const std::vector<std::vector<int>>& place) {
+  const std::vector<double> kernel = pingPong(first_domain + half, count, {});
+  r.kernel_p50[half] = median(kernel);
+  r.kernel.insert(r.kernel.end(), kernel.begin(), kernel.end());
+  if (place.empty()) return;
+  const std::vector<double> placed = pingPong(first_domain + 2 + half, count, place);
+  r.placed_p50[half] = median(placed);
+  r.placed.insert(r.placed.end(), placed.begin(), placed.end());
+}
+
+void printRoundTrips(const char* what, const std::vector<double>& rtt, const double (&p50)[2]) {
+  const Percentiles p = rtt.empty() ? Percentiles{0, 0, 0, 0} : percentiles(rtt);
+  std::printf(
+      "round trip us, %s: p50 %.1f  p99 %.1f  p99.9 %.1f  max %.1f (p50 before the loop %.1f, "
+      "after it %.1f)\n",
+      what, p.p50, p.p99, p.p999, p.max, p50[0], p50[1]);
 }
 
 }  // namespace
@@ -415,9 +448,11 @@ struct Options {
     cmdline::value(app, "seconds", seconds, "S", "of the demo circle per loop-latency run")
         ->default_str("60")
         ->check(cmdline::numberIn(1e-9, 1e9, "a positive number"));
-    cmdline::value(app, "pings", pings, "N", "round trips per ping-pong run")
+    cmdline::value(app, "pings", pings, "N",
+                   "raw ping-pong round trips per placement and scheduling, half before the "
+                   "loop run and half after it")
         ->default_str("5000")
-        ->check(cmdline::integerIn(1, 100000000, "an integer 1..100000000"));
+        ->check(cmdline::integerIn(2, 100000000, "an integer 2..100000000"));
     cmdline::value(app, "rt-priority", rt, "P",
                    "SCHED_FIFO priority of the second runs, 1..99 (the supervisor's N-10, and "
                    "placed the estimator's N-2, as deployed)")
@@ -534,42 +569,47 @@ int main(int argc, char** argv) {
     // priority, svc::applyRealtime).
     const std::vector<std::vector<int>> place =
         prio > 0 && o.cpus == "auto" ? process::lastCpus(2) : std::vector<std::vector<int>>{};
-    double three_hops = 0.0;
+    // The raw reference, half before the loop and half after it (as the floor's windows).
+    // Placed as the loop will be, it is the loop's own hops: two between the gateway's CPU and
+    // the other, one within it (left to the kernel, two processes share a CPU or not from run
+    // to run: 148-234 us round trips against the same build).
+    RawReference raw;
+    const int raw_domain = base + (prio > 0 ? 4 : 0);
+    const int half_pings = pings / 2;
     if (secured) {
       std::printf(
           "== raw Fast DDS ping-pong skipped: DDS Security on, and no identity may both "
           "read joint_state and write drive_command\n");
-      setScheduling(0);
     } else {
-      std::printf("== raw Fast DDS ping-pong, two processes, best effort, %s (%d round trips)\n",
-                  sched, pings);
-      const Percentiles raw = pingPong(base + (prio > 0 ? 1 : 0), pings, {});
       std::printf(
-          "round trip us, the kernel's placement: p50 %.1f  p99 %.1f  p99.9 %.1f  max %.1f\n",
-          raw.p50, raw.p99, raw.p999, raw.max);
-      three_hops = 3.0 * raw.p50 / 2.0;
-      // Placed as the loop will be, the reference is the loop's own hops: two between the
-      // gateway's CPU and the other, one within it (left to the kernel, two processes share a
-      // CPU or not from run to run: 148-234 us round trips against the same build).
-      if (!place.empty()) {
-        const Percentiles placed = pingPong(base + 2, pings, place);
-        std::printf(
-            "round trip us, placed as the loop (ping on CPU %s, pong on CPU %s): p50 %.1f  p99 "
-            "%.1f  p99.9 %.1f  max %.1f\n",
-            process::formatCpuList(place[1]).c_str(), process::formatCpuList(place[0]).c_str(),
-            placed.p50, placed.p99, placed.p999, placed.max);
-        three_hops = 3.0 * placed.p50 / 2.0;
-      }
-      setScheduling(0);
-      std::printf("three raw one-way hops (p50%s): %.1f us\n", place.empty() ? "" : ", placed",
-                  three_hops);
+          "== raw Fast DDS ping-pong, two processes, best effort, %s (%d round trips before the "
+          "loop, %d after it)\n",
+          sched, half_pings, half_pings);
+      measureRawHalf(raw, 0, raw_domain, half_pings, place);
     }
+    setScheduling(0);
 
     std::printf("== stack loop latency, real-time mode, %s, %.0f s of the demo circle, %s\n", rate,
                 seconds, sched);
     const LoopFigures f = runLoop(config, seconds, prio, place);
     if (!f.ok) return 1;
     if (prio > 0 && !setScheduling(prio)) return 1;  // granted a minute ago
+    double three_hops = 0.0;
+    if (!secured) {
+      measureRawHalf(raw, 1, raw_domain, half_pings, place);
+      std::printf("== raw Fast DDS ping-pong, %s, pooled\n", sched);
+      printRoundTrips("the kernel's placement", raw.kernel, raw.kernel_p50);
+      three_hops = 3.0 * median(raw.kernel) / 2.0;
+      if (!place.empty()) {
+        const std::string where = "placed as the loop (ping on CPU " +
+                                  process::formatCpuList(place[1]) + ", pong on CPU " +
+                                  process::formatCpuList(place[0]) + ")";
+        printRoundTrips(where.c_str(), raw.placed, raw.placed_p50);
+        three_hops = 3.0 * median(raw.placed) / 2.0;
+      }
+      std::printf("three raw one-way hops (p50%s): %.1f us\n", place.empty() ? "" : ", placed",
+                  three_hops);
+    }
     windows.push_back(wakeUpLateness(seconds / 2, period_ns));
     setScheduling(0);
     std::printf(
