@@ -369,11 +369,15 @@ std::string startAt(test::Stack& stack, int rt_priority,
 
 // The stack in real-time mode for `seconds` of the demo circle. The latency percentiles are the
 // gateway's histogram since it started (a second or so of start-up included); late cycles are
-// counted over the measured window only.
+// counted over the measured window only. observe: the harness subscribes to joint_state,
+// ee_state and drive_command too, as a recorder would; otherwise the loop's topics have only the
+// stack's own readers, as pkm launch runs it (each extra best-effort reader is one more datagram
+// its writer sends, in match order, perhaps before the loop's next service's).
 LoopFigures runLoop(const std::string& config, double seconds, int rt_priority,
-                    const std::vector<std::vector<int>>& place) {
+                    const std::vector<std::vector<int>>& place, bool observe) {
   LoopFigures f;
-  test::Stack stack(config, /*lockstep=*/false);
+  test::Stack stack(config, /*lockstep=*/false, /*ros2_names=*/false, /*security_dir=*/"",
+                    /*cyclic_readers=*/observe);
   f.placement = startAt(stack, rt_priority, place);
   if (!stack.waitMode(msg::MODE_READY, 60s)) {
     std::printf("stack did not come up\n%s\n", stack.logs().c_str());
@@ -430,6 +434,7 @@ struct Options {
   int rt = 80;
   std::string only;  // "loop" or "lockstep": one part only
   std::string cpus = "auto";
+  bool observers = false;
   std::string profile;
   std::string servers;
   std::string security;
@@ -482,6 +487,10 @@ struct Options {
         ->envname("PKM_SECURITY");
     cmdline::flag(app, "dds-statistics", statistics,
                   "Fast DDS statistics writers in every participant (also $PKM_DDS_STATISTICS=1)");
+    cmdline::flag(app, "observers", observers,
+                  "the harness subscribes to joint_state, ee_state and drive_command in the loop "
+                  "runs, as a recorder would (default: only the stack's own readers, as pkm "
+                  "launch runs it)");
     cmdline::flag(app, "ros2-names", ros2_names,
                   "ROS 2 topic and type names, rt/pkm/... (also $PKM_ROS2_NAMES=1)");
   }
@@ -591,7 +600,7 @@ int main(int argc, char** argv) {
 
     std::printf("== stack loop latency, real-time mode, %s, %.0f s of the demo circle, %s\n", rate,
                 seconds, sched);
-    const LoopFigures f = runLoop(config, seconds, prio, place);
+    const LoopFigures f = runLoop(config, seconds, prio, place, o.observers);
     if (!f.ok) return 1;
     if (prio > 0 && !setScheduling(prio)) return 1;  // granted a minute ago
     double three_hops = 0.0;
@@ -618,6 +627,8 @@ int main(int argc, char** argv) {
         rate, seconds / 2, seconds / 2, sched);
     const Floor floor = reportFloor(windows, period_ns);
     std::printf("placement: %s\n", f.placement.empty() ? "the kernel's" : f.placement.c_str());
+    std::printf("readers of the loop's topics: %s\n",
+                o.observers ? "the stack's and the harness's (--observers)" : "the stack's only");
     std::printf("loop latency us: p50 %.0f  p99 %.0f  p99.9 %.0f  max %.0f\n", f.p50, f.p99, f.p999,
                 f.max);
     std::printf(

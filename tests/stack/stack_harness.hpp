@@ -44,8 +44,11 @@ class Stack {
   /// ros2_names: every service with --ros2-names, and the harness's own participant too.
   /// security_dir: DDS Security from that make-pki.sh directory, every service with its own
   /// identity (--security DIR --identity NAME) and the harness as 'operator'.
+  /// cyclic_readers: false for no harness readers of joint_state, ee_state and drive_command
+  /// (joint_state, ee_state and drive_command stay null): the loop with no subscriber but the
+  /// stack's own, as pkm launch runs it (bench_stack's loop runs).
   explicit Stack(std::string config = PKM_RIG_CONFIG, bool lockstep = true, bool ros2_names = false,
-                 std::string security_dir = "")
+                 std::string security_dir = "", bool cyclic_readers = true)
       : config_(std::move(config)),
         lockstep_(lockstep),
         ros2_names_(ros2_names),
@@ -74,6 +77,7 @@ class Stack {
         *participant_, dds::kControllerStatusTopic, "controller_status_reader");
     drive_status = std::make_unique<dds::Reader<msg::DriveStatus>>(
         *participant_, dds::kDriveStatusTopic, "drive_status_reader");
+    if (!cyclic_readers) return;
     joint_state = std::make_unique<dds::Reader<msg::JointState>>(
         *participant_, dds::kJointStateTopic, cyc("joint_state"));
     ee_state = std::make_unique<dds::Reader<msg::EndEffectorState>>(
