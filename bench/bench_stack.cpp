@@ -140,8 +140,8 @@ std::vector<double> pingPong(int domain, int count, const std::vector<std::vecto
 }
 
 // The raw reference of one loop run, measured as the floor is: half of its round trips before
-// the loop and half after it, pooled. Its p50 moved from 142 to 169 us between runs a few
-// minutes apart (5000 round trips, all before the loop), more than the loop's own p50 did.
+// the loop and half after it, pooled. All before the loop (5000 round trips), its three hops
+// moved between 134 and 169 us from run to run, more than the loop's own p50 did.
 struct RawReference {
   std::vector<double> kernel, placed;                     // round trips, us
   double kernel_p50[2] = {0, 0}, placed_p50[2] = {0, 0};  // of each half: before, after
