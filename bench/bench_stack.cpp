@@ -18,6 +18,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -91,7 +92,8 @@ bool setScheduling(int prio) {
 struct Percentiles {
   double p50, p99, p999, max;
 };
-Percentiles percentiles(std::vector<double> v) {
+Percentiles percentiles(std::vector<double> v) {  // all 0 for none
+  if (v.empty()) return {0, 0, 0, 0};
   std::sort(v.begin(), v.end());
   auto at = [&](double p) {
     return v[std::min(v.size() - 1, static_cast<std::size_t>(p * v.size()))];
@@ -143,33 +145,29 @@ std::vector<double> pingPong(int domain, int count, const std::vector<std::vecto
 // the loop and half after it, pooled. All before the loop (5000 round trips), its three hops
 // moved between 134 and 169 us from run to run, more than the loop's own p50 did.
 struct RawReference {
-  std::vector<double> kernel, placed;                     // round trips, us
-  double kernel_p50[2] = {0, 0}, placed_p50[2] = {0, 0};  // of each half: before, after
+  // Round trips (us) of each half, [0] before the loop and [1] after it.
+  std::array<std::vector<double>, 2> kernel, placed;
 };
-
-double median(std::vector<double> v) {
-  return v.empty() ? 0.0 : percentiles(std::move(v)).p50;
-}
 
 // One half (0: before the loop, 1: after it): the kernel's placement, and placed as the loop
 // when `place` is given. Domains: first + 0..3, one per part.
 void measureRawHalf(RawReference& r, int half, int first_domain, int count,
                     const std::vector<std::vector<int>>& place) {
-  const std::vector<double> kernel = pingPong(first_domain + half, count, {});
-  r.kernel_p50[half] = median(kernel);
-  r.kernel.insert(r.kernel.end(), kernel.begin(), kernel.end());
-  if (place.empty()) return;
-  const std::vector<double> placed = pingPong(first_domain + 2 + half, count, place);
-  r.placed_p50[half] = median(placed);
-  r.placed.insert(r.placed.end(), placed.begin(), placed.end());
+  const auto h = static_cast<std::size_t>(half);
+  r.kernel[h] = pingPong(first_domain + half, count, {});
+  if (!place.empty()) r.placed[h] = pingPong(first_domain + 2 + half, count, place);
 }
 
-void printRoundTrips(const char* what, const std::vector<double>& rtt, const double (&p50)[2]) {
-  const Percentiles p = rtt.empty() ? Percentiles{0, 0, 0, 0} : percentiles(rtt);
+// Prints both halves pooled, with each half's p50; returns the pooled p50.
+double printRoundTrips(const char* what, const std::array<std::vector<double>, 2>& halves) {
+  std::vector<double> all = halves[0];
+  all.insert(all.end(), halves[1].begin(), halves[1].end());
+  const Percentiles p = percentiles(std::move(all));
   std::printf(
       "round trip us, %s: p50 %.1f  p99 %.1f  p99.9 %.1f  max %.1f (p50 before the loop %.1f, "
       "after it %.1f)\n",
-      what, p.p50, p.p99, p.p999, p.max, p50[0], p50[1]);
+      what, p.p50, p.p99, p.p999, p.max, percentiles(halves[0]).p50, percentiles(halves[1]).p50);
+  return p.p50;
 }
 
 }  // namespace
@@ -607,14 +605,12 @@ int main(int argc, char** argv) {
     if (!secured) {
       measureRawHalf(raw, 1, raw_domain, half_pings, place);
       std::printf("== raw Fast DDS ping-pong, %s, pooled\n", sched);
-      printRoundTrips("the kernel's placement", raw.kernel, raw.kernel_p50);
-      three_hops = 3.0 * median(raw.kernel) / 2.0;
+      three_hops = 3.0 * printRoundTrips("the kernel's placement", raw.kernel) / 2.0;
       if (!place.empty()) {
         const std::string where = "placed as the loop (ping on CPU " +
                                   process::formatCpuList(place[1]) + ", pong on CPU " +
                                   process::formatCpuList(place[0]) + ")";
-        printRoundTrips(where.c_str(), raw.placed, raw.placed_p50);
-        three_hops = 3.0 * median(raw.placed) / 2.0;
+        three_hops = 3.0 * printRoundTrips(where.c_str(), raw.placed) / 2.0;
       }
       std::printf("three raw one-way hops (p50%s): %.1f us\n", place.empty() ? "" : ", placed",
                   three_hops);
