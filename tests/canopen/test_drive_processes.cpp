@@ -328,7 +328,7 @@ TEST(DriveStack, DriveFaultsDegradeThenStopTheStack) {
 // it (computed torque: 0.134 mm there; 0.12 mm here).
 TEST(FourChainStack, TheLockstepDemoRunsWithFourDrives) {
   const std::string out = DriveProcesses::dir() + "/four-chain-demo";
-  const int domain = static_cast<int>(20 + getpid() % 150);
+  const int domain = test::testDomain();
   const auto r = runCommand(std::string(PKM_EXE) + " launch sim --lockstep --demo --config " +
                             PKM_FOUR_CHAIN_CONFIG + " --out " + out + " --domain " +
                             std::to_string(domain) + " --ready-timeout 60");
@@ -352,7 +352,7 @@ TEST(FourChainStack, TheLockstepDemoRunsWithFourDrives) {
 // file at 1 kHz is refused at start-up with that load.
 TEST(FourChainStack, LaunchCanSimRunsTheDemoWithFourEmulatedDrivesAt800Hz) {
   const std::string out = DriveProcesses::dir() + "/four-chain-can-sim-demo";
-  const int domain = static_cast<int>(20 + getpid() % 150);
+  const int domain = test::testDomain();
   const auto r = runCommand(std::string(PKM_EXE) + " launch can-sim --lockstep --demo --config " +
                             PKM_FOUR_CHAIN_CAN_CONFIG + " --out " + out + " --domain " +
                             std::to_string(domain) + " --ready-timeout 60");
@@ -475,7 +475,7 @@ TEST(DriveStack, ABusThatCannotCarryTheCycleIsRefusedAtStartUp) {
   }
   const auto r =
       runCommand(std::string(PKM_SIM_GATEWAY) + " --config " + yaml + " --dds-profiles " +
-                 PKM_PROFILES + " --domain " + std::to_string(20 + getpid() % 150) +
+                 PKM_PROFILES + " --domain " + std::to_string(test::testDomain()) +
                  " --transport unix:" + DriveProcesses::dir() + "/no-such-bus");
   EXPECT_EQ(r.exit_code, 1) << r.out << r.err;
   const std::string all = r.out + r.err;
@@ -491,7 +491,7 @@ TEST(DriveStack, ABusThatCannotCarryTheCycleIsRefusedAtStartUp) {
 // demo circle through the CAN path, writes the report and stops every process cleanly.
 TEST(DriveStack, LaunchCanSimRunsTheDemoThroughTheCanPath) {
   const std::string out = DriveProcesses::dir() + "/can-sim-demo";
-  const int domain = static_cast<int>(20 + getpid() % 150);
+  const int domain = test::testDomain();
   const auto r = runCommand(std::string(PKM_EXE) + " launch can-sim --lockstep --demo --out " +
                             out + " --domain " + std::to_string(domain) + " --ready-timeout 60");
   ASSERT_EQ(r.exit_code, 0) << r.out << r.err;

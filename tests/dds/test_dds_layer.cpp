@@ -13,16 +13,14 @@
 #include "pkm/dds/endpoint.hpp"
 #include "pkm/dds/participant.hpp"
 #include "pkm/dds/wakeup.hpp"
+#include "test_domain.hpp"
 
 namespace pkm::dds {
 namespace {
 
 using namespace std::chrono_literals;
 
-// A domain of its own per test process, so that parallel test runs do not meet.
-int testDomain() {
-  return 100 + static_cast<int>(getpid() % 100);
-}
+using test::testDomain;  // a domain of its own per test process (test_domain.hpp)
 
 ParticipantOptions options() {
   ParticipantOptions o;

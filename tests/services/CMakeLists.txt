@@ -5,6 +5,7 @@ pkm_unit_test(test_service_common)
 
 # The gateway node over a recording backend, in one process with real DDS (lock-step).
 add_executable(test_gateway_node test_gateway_node.cpp)
+target_include_directories(test_gateway_node PRIVATE ${PROJECT_SOURCE_DIR}/tests/common)
 target_link_libraries(test_gateway_node PRIVATE pkm::gateway pkm::model GTest::gtest_main
                                                 pkm_warnings)
 target_compile_definitions(test_gateway_node PRIVATE

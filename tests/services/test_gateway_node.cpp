@@ -23,15 +23,14 @@
 #include "pkm/dds/endpoint.hpp"
 #include "pkm/dds/participant.hpp"
 #include "pkm/model/config_loader.hpp"
+#include "test_domain.hpp"
 
 namespace pkm::svc {
 namespace {
 
 using namespace std::chrono_literals;
 
-int testDomain() {
-  return 170 + static_cast<int>(getpid() % 30);
-}
+using test::testDomain;  // a domain of its own per test process (test_domain.hpp)
 
 struct Exchange {
   std::uint64_t cycle = 0;  ///< the node's cycle at the write (the command is for cycle+1)

@@ -21,6 +21,7 @@
 #include "pkm/dds/participant.hpp"
 #include "pkm/dds/shm_cleanup.hpp"
 #include "pkm/process/process.hpp"
+#include "test_domain.hpp"
 
 namespace pkm::test {
 
@@ -53,7 +54,7 @@ class Stack {
         lockstep_(lockstep),
         ros2_names_(ros2_names),
         security_dir_(std::move(security_dir)),
-        domain_(static_cast<int>(20 + getpid() % 150)),
+        domain_(testDomain()),
         dir_("/tmp/pkm-stack-" + std::to_string(getpid()) + "-" + std::to_string(++instances())) {
     std::filesystem::create_directories(dir_);
     dds::ParticipantOptions o;

@@ -166,13 +166,15 @@ TEST(StackFaults, KilledSupervisorDisablesTheDrives) {
   bringUpAndRun(stack, 31, 30.0);
   stack.kill9("supervisor");
   msg::DriveStatus ds;
+  std::string said = "(no drive_status)";  // the newest message, for a failure's report
   ASSERT_TRUE(stack.waitFor<msg::DriveStatus>(
       *stack.drive_status,
-      [](const auto& d) {
-        return std::string(d.message().c_str()).find("supervisor lost") != std::string::npos;
+      [&](const auto& d) {
+        said = d.message().c_str();
+        return said.find("supervisor lost") != std::string::npos;
       },
       30s, &ds))
-      << stack.logs();
+      << stack.logs() << "\nthe gateway's last drive_status message: " << said;
   EXPECT_EQ(ds.state()[0], msg::DRIVE_DISABLED);
   msg::JointState js;
   EXPECT_TRUE(stack.waitFor<msg::JointState>(

@@ -3,9 +3,7 @@
 // with their output read through pipes (pkm::process: poll, no sleeps), and waiting for a
 // pid to be gone.
 
-#include <fcntl.h>
 #include <poll.h>
-#include <sys/file.h>
 #include <sys/syscall.h>
 #include <unistd.h>
 
@@ -17,23 +15,9 @@
 #include "dds_fastdds_workaround.hpp"
 #include "pkm/dds/participant.hpp"
 #include "pkm/process/process.hpp"
+#include "test_domain.hpp"
 
 namespace pkm::test {
-
-/// A DDS domain no other test process uses at the same time: the first of 200..231 whose
-/// lock file this process can flock (held until it exits). Its children get it by --domain.
-inline int testDomain() {
-  static const int domain = [] {
-    for (int d = 200; d < 232; ++d) {
-      const std::string path = "/tmp/pkm-stack-cli-domain-" + std::to_string(d) + ".lock";
-      const int fd = open(path.c_str(), O_CREAT | O_RDWR | O_CLOEXEC, 0666);
-      if (fd >= 0 && flock(fd, LOCK_EX | LOCK_NB) == 0) return d;  // fd stays open
-      if (fd >= 0) close(fd);
-    }
-    return 200 + static_cast<int>(getpid() % 32);
-  }();
-  return domain;
-}
 
 inline dds::ParticipantOptions testParticipant(const std::string& name) {
   stack_client::prebuildDdsTypes();  // before the first participant (dds_fastdds_workaround.hpp)
