@@ -6,11 +6,11 @@
 //  2. the stack's loop latency in real-time mode at 1 kHz (or --period): joint_state k published ->
 //     drive_command k received at the gateway (the gateway's own histogram), late cycles;
 //  3. lock-step throughput of the whole stack in simulated cycles per second;
-// and, during 2, how late each CPU of this machine wakes an absolute-deadline sleep at the
-// period, at the highest SCHED_FIFO priority (the floor of the late-cycle rate: a gateway that
-// wakes 500 us late leaves the loop 500 us). Each runs twice: with normal scheduling, and with
-// the services at SCHED_FIFO as deployed (`--rt-priority`: the loop's three at N, the
-// supervisor at N-10, and placed the estimator at N-2; the ping-pong then runs at N). Options:
+// and, before and after 2, how late each CPU of this machine wakes an absolute-deadline sleep
+// at the period (the floor of the late-cycle rate: a gateway that wakes 500 us late leaves the
+// loop 500 us). Each runs twice: with normal scheduling, and with the services at SCHED_FIFO as
+// deployed (`--rt-priority`: the loop's three at N, the supervisor at N-10, and placed the
+// estimator at N-2; the ping-pong and the sleepers then run at N). Options:
 // bench_stack --help (generated from Options::declare below).
 
 #include <sched.h>
@@ -19,7 +19,6 @@
 
 #include <algorithm>
 #include <array>
-#include <atomic>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -210,89 +209,56 @@ std::string configWithPeriod(double period) {
 }
 
 // The platform's own floor for late cycles: how late an absolute-deadline sleep at the stack's
-// period wakes up, the same clock_nanosleep the gateway's real-time loop uses; over half a
-// period late counts (500 us at 1 kHz). One sleeper pinned to each CPU, all at the same
-// deadlines, as cyclictest -S does: the stalls of this machine are per CPU (a 20 s probe here:
-// CPU 0 stalled 1.6-2.6 ms about every 1.04 s, CPU 1 less often; with no event in the guest's
-// trace over them, so they are the host's), and one unpinned sleeper measured whichever CPU it
-// happened to sit on. They run during the loop's measured window, at the highest SCHED_FIFO
-// priority, so that nothing of the stack can delay them and the floor is that of the loop's own
-// minutes: measured in the minutes before and after it instead, the stall rate had drifted
-// (one 2 kHz run's late cycles came to 2.9x a floor measured around it).
+// period wakes up (at the scheduling in force), the same clock_nanosleep the gateway's
+// real-time loop uses; over half a period late counts (500 us at 1 kHz). One sleeper pinned to
+// each CPU, all at once and at the same deadlines, as cyclictest -S does: the stalls of this
+// machine are per CPU (a 20 s probe here: CPU 0 stalled 1.6-2.6 ms about every 1.04 s, CPU 1
+// less often; with no event in the guest's trace over them, and worse with the CPUs kept
+// busy, so they are the host's), and one unpinned sleeper measured whichever CPU it happened
+// to sit on (floors from 0.058 to 0.210 % against the same loop).
 struct Window {
   std::vector<int> cpus;
   std::vector<std::vector<double>> late_us;  // [CPU][period]: how late each sleeper woke
-  int priority = 0;                          // the sleepers' SCHED_FIFO priority (0: refused)
 };
 
-class Sleepers {
- public:
-  // Starts one sleeper per CPU this process may run on; each keeps at most max_seconds of
-  // wake-ups (preallocated) until stop(). Their deadlines are phase_ns + k period
-  // (CLOCK_MONOTONIC), the first at least 20 ms from now, when every sleeper has started.
-  Sleepers(long long period_ns, double max_seconds, long long phase_ns) : period_ns_(period_ns) {
-    w_.cpus = process::allowedCpus();
-    w_.priority = sched_get_priority_max(SCHED_FIFO);
+std::vector<double> sleepOn(int cpu, double seconds, long long period_ns, const timespec& start) {
+  process::pinTo({cpu});  // this sleeper's thread only
+  timespec t = start;
+  std::vector<double> late;
+  const int n = static_cast<int>(seconds * 1e9 / static_cast<double>(period_ns));
+  late.reserve(static_cast<std::size_t>(n));
+  for (int i = 0; i < n; ++i) {
+    t.tv_nsec += period_ns;
+    if (t.tv_nsec >= 1'000'000'000) {
+      t.tv_nsec -= 1'000'000'000;
+      ++t.tv_sec;
+    }
+    clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &t, nullptr);
     timespec now{};
     clock_gettime(CLOCK_MONOTONIC, &now);
-    const long long earliest = now.tv_sec * 1'000'000'000LL + now.tv_nsec + 20'000'000LL;
-    long long first = phase_ns + ((earliest - phase_ns) / period_ns + 1) * period_ns;
-    first -= period_ns;  // the loop below adds one period before each sleep
-    start_.tv_sec = static_cast<time_t>(first / 1'000'000'000LL);
-    start_.tv_nsec = static_cast<long>(first % 1'000'000'000LL);
-    const auto n = static_cast<std::size_t>(max_seconds * 1e9 / static_cast<double>(period_ns));
-    w_.late_us.resize(w_.cpus.size());
-    refused_.assign(w_.cpus.size(), 0);
-    for (std::size_t k = 0; k < w_.cpus.size(); ++k) {
-      w_.late_us[k].reserve(n);
-      threads_.emplace_back([this, k] { sleepOn(k); });
-    }
+    late.push_back(
+        static_cast<double>((now.tv_sec - t.tv_sec) * 1'000'000'000LL + (now.tv_nsec - t.tv_nsec)) /
+        1e3);
   }
-  ~Sleepers() { stop(); }
+  return late;
+}
 
-  Window stop() {
-    stop_.store(true);
-    for (std::thread& t : threads_) {
-      if (t.joinable()) t.join();
-    }
-    if (std::count(refused_.begin(), refused_.end(), 1) > 0) w_.priority = 0;
-    // Every CPU over the same periods: the shortest sleeper's count.
-    std::size_t m = w_.late_us.empty() ? 0 : w_.late_us.front().size();
-    for (const std::vector<double>& v : w_.late_us) m = std::min(m, v.size());
-    for (std::vector<double>& v : w_.late_us) v.resize(m);
-    return w_;
+// One sleeper per CPU this process may run on, for `seconds` (threads made here inherit the
+// caller's scheduling).
+Window wakeUpLateness(double seconds, long long period_ns) {
+  Window w;
+  w.cpus = process::allowedCpus();
+  timespec start{};
+  clock_gettime(CLOCK_MONOTONIC, &start);
+  start.tv_sec += 1;  // every sleeper started before the first deadline
+  w.late_us.resize(w.cpus.size());
+  std::vector<std::thread> sleepers;
+  for (std::size_t k = 0; k < w.cpus.size(); ++k) {
+    sleepers.emplace_back([&, k] { w.late_us[k] = sleepOn(w.cpus[k], seconds, period_ns, start); });
   }
-
- private:
-  void sleepOn(std::size_t k) {
-    process::pinTo({w_.cpus[k]});  // this sleeper's thread only
-    sched_param sp{};
-    sp.sched_priority = w_.priority;
-    refused_[k] = sched_setscheduler(0, SCHED_FIFO, &sp) == 0 ? 0 : 1;
-    std::vector<double>& late = w_.late_us[k];
-    timespec t = start_;
-    while (!stop_.load() && late.size() < late.capacity()) {
-      t.tv_nsec += period_ns_;
-      if (t.tv_nsec >= 1'000'000'000) {
-        t.tv_nsec -= 1'000'000'000;
-        ++t.tv_sec;
-      }
-      clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &t, nullptr);
-      timespec now{};
-      clock_gettime(CLOCK_MONOTONIC, &now);
-      late.push_back(static_cast<double>((now.tv_sec - t.tv_sec) * 1'000'000'000LL +
-                                         (now.tv_nsec - t.tv_nsec)) /
-                     1e3);
-    }
-  }
-
-  long long period_ns_;
-  timespec start_{};
-  Window w_;
-  std::vector<char> refused_;
-  std::atomic<bool> stop_{false};
-  std::vector<std::thread> threads_;
-};
+  for (std::thread& s : sleepers) s.join();
+  return w;
+}
 
 double percentOver(const std::vector<double>& v, double limit) {
   const auto n = std::count_if(v.begin(), v.end(), [&](double x) { return x > limit; });
@@ -304,25 +270,40 @@ struct Floor {
   double worst_cpu_pct = 0;  // the worst single CPU's late wake-ups
 };
 
-// Prints each CPU's wake-up lateness over the loop's window, and the latest of the CPUs at each
-// period. The loop's floor is that "any CPU" rate: the loop needs every CPU it runs on in each
-// cycle (placed, the gateway on one and the estimator and controller on the other; left to the
-// kernel, on both), so a stall on either makes its cycle late.
-Floor reportFloor(const Window& w, long long period_ns) {
+// Prints each CPU's wake-up lateness over the windows (measured before and after the loop, so
+// that the floor spans the loop's time: the stall rate drifts over minutes), and the latest of
+// the CPUs at each period. The loop's floor is that "any CPU" rate: the loop needs every CPU it
+// runs on in each cycle (placed, the gateway on one and the estimator and controller on the
+// other; left to the kernel, on both), so a stall on either makes its cycle late.
+Floor reportFloor(const std::vector<Window>& windows, long long period_ns) {
   const double half_us = static_cast<double>(period_ns) / 2e3;
   Floor f;
-  for (std::size_t k = 0; k < w.cpus.size(); ++k) {
-    const Percentiles p = percentiles(w.late_us[k]);
-    const double pct = percentOver(w.late_us[k], half_us);
+  const std::vector<int>& cpus = windows.front().cpus;
+  std::vector<double> any;
+  for (std::size_t k = 0; k < cpus.size(); ++k) {
+    std::vector<double> all;
+    std::string each;
+    for (const Window& w : windows) {
+      all.insert(all.end(), w.late_us[k].begin(), w.late_us[k].end());
+      char part[32];
+      std::snprintf(part, sizeof part, "%s%.3f", each.empty() ? "" : ", ",
+                    percentOver(w.late_us[k], half_us));
+      each += part;
+    }
+    const Percentiles p = percentiles(all);
+    const double pct = percentOver(all, half_us);
     std::printf(
-        "cpu %d wake-up lateness us: p50 %.0f  p99 %.0f  p99.9 %.0f  max %.0f; > %.0f us: %.3f "
-        "%%\n",
-        w.cpus[k], p.p50, p.p99, p.p999, p.max, half_us, pct);
+        "cpu %d wake-up lateness us: p50 %.0f  p99 %.0f  p99.9 %.0f  max %.0f; > %.0f us: "
+        "%.3f %% (before, after: %s)\n",
+        cpus[k], p.p50, p.p99, p.p999, p.max, half_us, pct, each.c_str());
     f.worst_cpu_pct = std::max(f.worst_cpu_pct, pct);
   }
-  std::vector<double> any(w.late_us.front().size(), 0.0);
-  for (const std::vector<double>& cpu : w.late_us) {
-    for (std::size_t i = 0; i < any.size(); ++i) any[i] = std::max(any[i], cpu[i]);
+  for (const Window& w : windows) {
+    for (std::size_t i = 0; i < w.late_us.front().size(); ++i) {
+      double latest = 0;
+      for (const std::vector<double>& cpu : w.late_us) latest = std::max(latest, cpu[i]);
+      any.push_back(latest);
+    }
   }
   const Percentiles p = percentiles(any);
   f.any_cpu_pct = percentOver(any, half_us);
@@ -340,7 +321,6 @@ struct LoopFigures {
   double p50 = 0, p99 = 0, p999 = 0, max = 0, late_pct = 0, rms = 0;
   unsigned long long cycles = 0, late = 0, trips = 0;
   std::string placement;  // the services' CPUs ("" : the kernel's choice)
-  Window platform;        // the sleepers' wake-ups over the measured window
   bool ok = false;
 };
 
@@ -391,7 +371,7 @@ std::string startAt(test::Stack& stack, int rt_priority,
 // ee_state and drive_command too, as a recorder would; otherwise the loop's topics have only the
 // stack's own readers, as pkm launch runs it (each extra best-effort reader is one more datagram
 // its writer sends, in match order, perhaps before the loop's next service's).
-LoopFigures runLoop(const std::string& config, double seconds, long long period_ns, int rt_priority,
+LoopFigures runLoop(const std::string& config, double seconds, int rt_priority,
                     const std::vector<std::vector<int>>& place, bool observe) {
   LoopFigures f;
   test::Stack stack(config, /*lockstep=*/false, /*ros2_names=*/false, /*security_dir=*/"",
@@ -405,17 +385,11 @@ LoopFigures runLoop(const std::string& config, double seconds, long long period_
   msg::DriveStatus first, last;
   stack.waitFor<msg::DriveStatus>(
       *stack.drive_status, [](const auto&) { return true; }, 10s, &first);
-  // The platform's sleepers over the same window as the late cycles, each due a fifth of a
-  // period before the gateway's deadlines (its status goes out 30-50 us after one, time_ns),
-  // when the loop's cycle is over: at the highest priority, a sleeper that woke inside the
-  // loop's three hops would lengthen them.
-  Sleepers sleepers(period_ns, seconds + 10.0, first.time_ns() - period_ns / 5);
   const auto until = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
   while (std::chrono::steady_clock::now() < until) {
     stack.waitFor<msg::DriveStatus>(
         *stack.drive_status, [](const auto&) { return true; }, 1s, &last);
   }
-  f.platform = sleepers.stop();
   msg::ControllerStatus c;
   stack.waitFor<msg::ControllerStatus>(
       *stack.controller, [](const auto&) { return true; }, 2s, &c);
@@ -471,10 +445,9 @@ struct Options {
         app, "bench_stack", "",
         "Whole-stack benchmarks (starts the real service processes; about ten minutes with the\n"
         "defaults): raw Fast DDS ping-pong, the stack's loop latency at its period (1 kHz unless\n"
-        "--period) in real-time mode, each CPU's wake-up lateness at that period during it, at\n"
-        "the highest SCHED_FIFO priority (the floor of the late cycles: periods in which some\n"
-        "CPU woke late), each with normal scheduling and with SCHED_FIFO; then lock-step\n"
-        "throughput.\n");
+        "--period) in real-time mode, each CPU's wake-up lateness at that period before and\n"
+        "after it (the floor of the late cycles: periods in which some CPU woke late), each\n"
+        "with normal scheduling and with SCHED_FIFO; then lock-step throughput.\n");
     cmdline::value(app, "seconds", seconds, "S", "of the demo circle per loop-latency run")
         ->default_str("60")
         ->check(cmdline::numberIn(1e-9, 1e9, "a positive number"));
@@ -594,12 +567,16 @@ int main(int argc, char** argv) {
       all_met = false;
       break;
     }
+    // Half before the loop and half after it, together as long as the loop: the platform's
+    // stalls are rare (about one a second here), and 10 s of them gave floors from 0.000 to
+    // 0.190 % against the same loop.
+    std::vector<Window> windows{wakeUpLateness(seconds / 2, period_ns)};
     // Placed as pkm launch --cpus auto ({the others' CPU, the gateway's}; {} on one CPU), in the
     // SCHED_FIFO run only (secured too: each secured service then runs every thread at one
     // priority, svc::applyRealtime).
     const std::vector<std::vector<int>> place =
         prio > 0 && o.cpus == "auto" ? process::lastCpus(2) : std::vector<std::vector<int>>{};
-    // The raw reference, half before the loop and half after it.
+    // The raw reference, half before the loop and half after it (as the floor's windows).
     // Placed as the loop will be, it is the loop's own hops: two between the gateway's CPU and
     // the other, one within it (left to the kernel, two processes share a CPU or not from run
     // to run: 148-234 us round trips against the same build).
@@ -621,7 +598,7 @@ int main(int argc, char** argv) {
 
     std::printf("== stack loop latency, real-time mode, %s, %.0f s of the demo circle, %s\n", rate,
                 seconds, sched);
-    const LoopFigures f = runLoop(config, seconds, period_ns, prio, place, o.observers);
+    const LoopFigures f = runLoop(config, seconds, prio, place, o.observers);
     if (!f.ok) return 1;
     if (prio > 0 && !setScheduling(prio)) return 1;  // granted a minute ago
     double three_hops = 0.0;
@@ -638,13 +615,13 @@ int main(int argc, char** argv) {
       std::printf("three raw one-way hops (p50%s): %.1f us\n", place.empty() ? "" : ", placed",
                   three_hops);
     }
+    windows.push_back(wakeUpLateness(seconds / 2, period_ns));
     setScheduling(0);
     std::printf(
-        "== platform: %s absolute-deadline sleep, one per CPU at SCHED_FIFO %d, during the loop's "
-        "%.0f s\n",
-        rate, f.platform.priority, seconds);
-    if (f.platform.priority == 0) std::printf("SCHED_FIFO refused to the sleepers: no floor\n");
-    const Floor floor = f.platform.priority > 0 ? reportFloor(f.platform, period_ns) : Floor{};
+        "== platform: %s absolute-deadline sleep, one per CPU, %.0f s before and %.0f s after "
+        "the loop, %s\n",
+        rate, seconds / 2, seconds / 2, sched);
+    const Floor floor = reportFloor(windows, period_ns);
     std::printf("placement: %s\n", f.placement.empty() ? "the kernel's" : f.placement.c_str());
     std::printf("readers of the loop's topics: %s\n",
                 o.observers ? "the stack's and the harness's (--observers)" : "the stack's only");
