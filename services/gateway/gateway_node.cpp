@@ -250,23 +250,6 @@ struct GatewayNode::Impl {
     backend->afterPublish(ctx);
   }
 
-  // Real time, once the cycle's wait is over: if the next deadline has already gone by (the
-  // gateway itself stalled: a host stall, a debugger stop), the deadlines already gone are
-  // skipped, not run back to back; the schedule keeps its phase. A cycle run with no time left
-  // could not have had its command, so a burst of them tripped the watchdog for the gateway's own
-  // stall (most of the trips of a 2 kHz run here), and on CAN would send SYNCs in a burst. Each
-  // skipped period counts as a late cycle once the loop is closed: no new command was applied in
-  // it.
-  void skipOverrun(long long& deadline) {
-    const long long behind = monotonicNs() - deadline;
-    if (behind < 0) return;
-    const long long missed = behind / period_ns + 1;
-    deadline += missed * period_ns;
-    if (commanded) late_cycles += static_cast<std::uint64_t>(missed);
-    log.push(Level::kWarn, "overran: periods skipped, microseconds behind", cycle,
-             static_cast<double>(missed), static_cast<double>(behind) / 1e3);
-  }
-
   // Waits for the cycle's command: lock-step until it is in (or the timeout), real time until
   // the deadline. Returns whether a valid command was accepted.
   bool awaitCommand(const std::atomic<bool>& stop, long long& deadline) {
@@ -298,7 +281,8 @@ struct GatewayNode::Impl {
       cmd_reader.wait(std::chrono::nanoseconds(left));
     }
     deadline += period_ns;
-    skipOverrun(deadline);
+    // A machine that fell far behind (e.g. a debugger stop) restarts the schedule.
+    if (monotonicNs() - deadline > 100 * period_ns) deadline = monotonicNs() + period_ns;
     return fresh;
   }
 

@@ -4,9 +4,7 @@
 // the command of cycle k applied at the end of cycle k, clamped; zero-order hold until the
 // watchdog trips after watchdog_cycles silent cycles, then zero torque; commands resume it; a
 // drive the backend reports faulted gets no torque and reads DRIVE_FAULT; ESTOP zeroes all; the
-// backend is started before the first exchange and shut down after the last. And in real time,
-// a gateway that overran its period (its backend stalled) skips the deadlines already gone
-// rather than running cycles no controller could answer.
+// backend is started before the first exchange and shut down after the last.
 
 #include <gtest/gtest.h>
 
@@ -43,9 +41,6 @@ struct Exchange {
 struct Record {
   std::vector<Exchange> writes;
   std::atomic<int> fault_drive{-1};
-  // The exchange of this cycle takes stall_ms (the test sets it): the gateway overruns.
-  std::atomic<long long> stall_at{-1};
-  int stall_ms = 0;
   int starts = 0, shutdowns = 0, resets = 0, writes_after_shutdown = 0;
 };
 
@@ -59,10 +54,6 @@ class RecordingBackend final : public GatewayBackend {
   }
   void write(const GatewayCommand& c, GatewayContext& ctx) override {
     if (r_.shutdowns > 0) ++r_.writes_after_shutdown;
-    // The stall under test (not a synchronisation: the node's own thread overruns here).
-    if (static_cast<long long>(ctx.cycle) == r_.stall_at.load()) {
-      std::this_thread::sleep_for(std::chrono::milliseconds(r_.stall_ms));
-    }
     Exchange e;
     e.cycle = ctx.cycle;
     e.tripped = c.tripped;
@@ -116,11 +107,11 @@ class GatewayNodeTest : public ::testing::Test {
     return o;
   }
 
-  static ServiceArgs nodeArgs(bool lockstep = true) {
+  static ServiceArgs nodeArgs() {
     ServiceArgs a;
     a.dds_profiles = PKM_PROFILES;
     a.domain = testDomain();
-    a.lockstep = lockstep;
+    a.lockstep = true;
     return a;
   }
 
@@ -147,19 +138,6 @@ class GatewayNodeTest : public ::testing::Test {
     op.sequence_number(++sequence);
     op.action(a);
     ASSERT_TRUE(op_writer.write(op));
-  }
-
-  // The newest drive_status, once one of at least min_cycles has come (up to 5 s).
-  bool latestStatus(msg::DriveStatus& out, std::uint64_t min_cycles) {
-    for (int i = 0; i < 500; ++i) {
-      msg::DriveStatus ds;
-      bool got = false;
-      while (ds_reader.take(ds)) got = true;
-      if (got) out = ds;
-      if (got && out.cycles() >= min_cycles) return true;
-      ds_reader.wait(10ms);
-    }
-    return false;
   }
 
   const Exchange* writeAt(std::uint64_t cycle) const {
@@ -323,86 +301,6 @@ TEST_F(GatewayNodeTest, TheNodesRulesOverARecordingBackend) {
     const Exchange* e = writeAt(k);
     ASSERT_NE(e, nullptr) << "cycle " << k;
     EXPECT_EQ(e->torque, (std::array<double, 3>{0, 0, 0})) << "cycle " << k;
-  }
-}
-
-// Real time, a 50 ms period (so that this test's answers are never what is late) and a watchdog
-// of 3 cycles: the backend's exchange of one cycle takes 300 ms, six periods. The node then skips
-// the five deadlines that went by during it (each a late cycle: no new command in it) and gives
-// the next cycle a period of its own, which this test answers. Run back to back instead, those
-// cycles would have had no command and tripped the watchdog for the gateway's own stall.
-TEST_F(GatewayNodeTest, AnOverrunSkipsTheDeadlinesGoneByAndDoesNotTripTheWatchdog) {
-  const model::Mechanism m = model::loadMechanism(PKM_RIG_CONFIG);
-  for (int k = 0; k < 3; ++k) joints[static_cast<std::size_t>(k)] = m.actuated[k];
-  GatewayConfig cfg;
-  cfg.period = 0.05;
-  cfg.status_period = 0.05;
-  cfg.watchdog_cycles = 3;
-  record.stall_ms = 300;
-  // The real-time (best-effort) endpoints, as the controller's.
-  dds::Reader<msg::JointState> js_rt(participant, dds::kJointStateTopic, "joint_state_reader");
-  dds::Writer<msg::DriveCommand> cmd_rt(participant, dds::kDriveCommandTopic,
-                                        "drive_command_writer");
-  std::atomic<bool> stop{false};
-  int rc = -1;
-  msg::DriveStatus before, after;
-  std::uint64_t stall = 0;
-  {
-    GatewayNode node(GatewayIdentity{"pkm-test-gateway", "test-gateway"}, m, cfg,
-                     nodeArgs(/*lockstep=*/false), std::make_unique<RecordingBackend>(record));
-    struct Runner {
-      std::atomic<bool>& stop;
-      std::thread thread;
-      ~Runner() {
-        stop = true;
-        if (thread.joinable()) thread.join();
-      }
-    } runner{stop, std::thread([&] { rc = node.run(stop, 0); })};
-    ASSERT_TRUE(op_writer.waitForReaders(1, 5000ms));
-    ASSERT_TRUE(cmd_rt.waitForReaders(1, 5000ms));
-    operatorCommand(msg::OPERATOR_ENABLE);
-    // Answers every joint_state at once with its cycle's command, until `until`.
-    msg::JointState js;
-    std::uint64_t last = 0;
-    const auto answerUntil = [&](std::uint64_t until) {
-      for (int i = 0; i < 1000 && last < until; ++i) {  // up to 10 s
-        if (!js_rt.take(js)) {
-          js_rt.wait(10ms);
-          continue;
-        }
-        last = js.stamp().cycle();
-        msg::DriveCommand c;
-        c.stamp(js.stamp());
-        c.joint({joints[0], joints[1], joints[2]});
-        c.torque({0.1, 0.0, -0.1});
-        cmd_rt.write(c);
-      }
-      return last >= until;
-    };
-    ASSERT_TRUE(answerUntil(1));
-    // Commanded and the watchdog quiet: the loop is closed.
-    bool closed = false;
-    for (int i = 0; i < 100 && !closed; ++i) {
-      ASSERT_TRUE(answerUntil(last + 1));
-      closed = js.drive_state()[0] == msg::DRIVE_ENABLED;
-    }
-    ASSERT_TRUE(closed) << "the gateway never ran with this test's commands";
-    ASSERT_TRUE(answerUntil(last + 3));
-    ASSERT_TRUE(latestStatus(before, last));
-    stall = last + 2;
-    record.stall_at = static_cast<long long>(stall);
-    ASSERT_TRUE(answerUntil(stall + 8));
-    ASSERT_TRUE(latestStatus(after, stall + 8));
-  }
-  EXPECT_EQ(rc, 0);
-  EXPECT_EQ(after.watchdog_trips(), before.watchdog_trips()) << "the gateway's own stall";
-  // Five skipped, and the cycle after the stall, whose joint_state went out with no time left.
-  EXPECT_GE(after.late_cycles() - before.late_cycles(), 5u);
-  EXPECT_LE(after.late_cycles() - before.late_cycles(), 7u);
-  for (const Exchange& e : record.writes) {
-    if (e.cycle > stall) {
-      EXPECT_FALSE(e.tripped) << "cycle " << e.cycle;
-    }
   }
 }
 

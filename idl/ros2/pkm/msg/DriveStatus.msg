@@ -16,8 +16,8 @@ bool watchdog_tripped
 uint64 rejected_commands
 uint64 watchdog_trips
 # Loop latency measured by the gateway: joint_state k published -> drive_command k received,
-# over the cycles since start (microseconds), and cycles whose command came late, with the
-# periods the gateway skipped when it overran them (counted from the first valid command on).
+# over the cycles since start (microseconds), and cycles whose command came late (counted from
+# the first valid command on).
 uint64 cycles
 float64 latency_p50_us
 float64 latency_p99_us
