@@ -26,7 +26,7 @@ inline int testDomain() {
       if (fd >= 0 && flock(fd, LOCK_EX | LOCK_NB) == 0) return d;  // fd stays open
       if (fd >= 0) close(fd);
     }
-    return kFirst + static_cast<int>(getpid() % kCount);  // every lock taken: as before
+    return kFirst + static_cast<int>(getpid() % kCount);  // every lock taken: the pid's own
   }();
   return domain;
 }
